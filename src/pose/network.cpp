@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "splatrig/pose/reference_interpreter.h"
+#include "xnnpack_network.h"
 
 namespace splatrig::pose {
 namespace {
@@ -48,10 +49,11 @@ Result<std::unique_ptr<Network>> create_network(std::shared_ptr<const TfliteMode
       if (!interpreter) return interpreter.status();
       return std::unique_ptr<Network>(new ReferenceNetwork(std::move(*interpreter)));
     }
-    case Backend::kXnnpack:
-      // Until the XNNPACK runtime lands the reference interpreter serves (same results).
-      return create_network(std::move(model), {.backend = Backend::kReference,
-                                                .threads = options.threads});
+    case Backend::kXnnpack: {
+      if (!model) return usage_error("create_network: no model");
+      if (Status st = validate(*model); !st) return st;
+      return create_xnnpack_network(std::move(model), options.threads);
+    }
   }
   return usage_error("unknown backend");
 }
