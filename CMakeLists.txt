@@ -47,7 +47,8 @@ add_subdirectory(src/core)
 add_subdirectory(src/io)
 add_subdirectory(src/render)
 add_subdirectory(src/pose)
-set(splatrig_modules splatrig_core splatrig_io splatrig_render splatrig_pose)
+add_subdirectory(src/rig)
+set(splatrig_modules splatrig_core splatrig_io splatrig_render splatrig_pose splatrig_rig)
 
 # The whole library, for users and for the CLI.
 add_library(splatrig INTERFACE)

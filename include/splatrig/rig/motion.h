@@ -1,0 +1,57 @@
+// splatrig/rig/motion.h — motions: frames of rotation commands, motion.json, and interpolation.
+//
+// A frame is a pose given as a list of commands applied to the rest pose (pose.h).
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "splatrig/core/status.h"
+#include "splatrig/rig/pose.h"
+
+namespace splatrig::rig {
+
+struct MotionFrame {
+  std::vector<RotationCommand> commands;
+};
+
+struct Motion {
+  double fps = 30;  // > 0, finite
+  std::vector<MotionFrame> frames;
+};
+
+// {"format": "splatrig.motion/1", "fps": F, "frames": [{"commands": [...]}, ...]}. "format" is
+// required on read. Commands as in parse_commands_json. kBadFormat with the JSON path
+// ("walk.json: JSON field 'frames[3].commands[0].joint': unknown joint \"left_hipp\""): fps
+// missing, not > 0 or not finite; no frames; any bad command. Safe for untrusted input.
+Result<Motion> parse_motion_json(std::string_view text, const std::string& source_name);
+Result<Motion> read_motion_json(const std::string& path);
+std::string motion_to_json(const Motion& motion);
+Status write_motion_json(const Motion& motion, const std::string& path);  // atomic
+
+enum class Interpolation {
+  kSlerp,    // per joint quaternion slerp between the frames' poses (the default)
+  kAngular,  // the paper's: each command's angle linearly from the previous frame's value
+};
+const char* interpolation_name(Interpolation mode);                // "slerp", "angular"
+Result<Interpolation> parse_interpolation(std::string_view name);  // usage_error otherwise
+
+// Poses at `steps` sub-steps between consecutive frames: for frames k and k+1, t = s / steps for
+// s = 0..steps-1, then the last frame alone; (frames - 1) * steps + 1 poses. steps == 1 gives one
+// pose per frame. A single frame gives one pose.
+//   kAngular: for frames A -> B the commands interpolated are B's commands in B's order, each
+//   matched with the first not yet matched command of A with the same joint and axis (missing:
+//   angle 0), then A's unmatched commands going to 0; angle(t) = (1-t) angle_A + t angle_B
+//   (interpolate_commands). The poses at t = 0 are always the frames' own poses.
+// usage_error for steps < 1, no frames, or an invalid command.
+Result<std::vector<Pose>> interpolate_motion(const Motion& motion, int steps,
+                                             Interpolation mode = Interpolation::kSlerp);
+
+// The commands of the angular interpolation between two frames at t (exposed for tests and for
+// writing interpolated command lists).
+std::vector<RotationCommand> interpolate_commands(std::span<const RotationCommand> a,
+                                                  std::span<const RotationCommand> b, double t);
+
+}  // namespace splatrig::rig

@@ -1,0 +1,50 @@
+// splatrig/rig/rig_dir.h — the rig directory (RIG/) and segmentation colours.
+//
+// RIG/rig.json      {"format": "splatrig.rig/1", "avatar": "avatar.ply", "skeleton":
+//                    "skeleton.json", "binding": "binding.bin", "alignment": {"scale", "rotation"
+//                    (3 rows), "translation"}, "bone_set": "tree", "bones": B, "gaussians": N,
+//                    "unbound": U}
+// RIG/avatar.ply     the aligned avatar (io/splat_file.h), rig frame
+// RIG/skeleton.json  skeleton.h JSON
+// RIG/binding.bin    binding.h binary
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "splatrig/core/gaussian_cloud.h"
+#include "splatrig/core/status.h"
+#include "splatrig/core/transform.h"
+#include "splatrig/rig/binding.h"
+#include "splatrig/rig/skeleton.h"
+
+namespace splatrig::rig {
+
+struct RigData {
+  GaussianCloud avatar;  // aligned, in the rig frame
+  Skeleton skeleton;
+  Binding binding;       // binding.size() == avatar.size()
+  Similarity alignment;  // the transform that was applied to the original avatar (record only)
+};
+
+// Writes the four files into dir (created if missing; existing files replaced). Each file is
+// written atomically; rig.json last, so a directory without rig.json is incomplete. usage_error
+// when binding and avatar sizes disagree or a part is invalid; kWriteFailed naming the file.
+Status write_rig_dir(const RigData& rig, const std::string& dir);
+
+// Reads and cross-checks a rig directory: rig.json's format and fields, each file present and
+// readable (kUnreadable naming it), the binding's Gaussian count against the avatar's and
+// rig.json's, bone set and bone count against rig.json. kBadFormat naming the file.
+Result<RigData> read_rig_dir(const std::string& dir);
+
+// A distinct colour per bone (sRGB in [0,1], well-spread hues, deterministic), grey for unbound.
+std::array<float, 3> bone_colour(std::uint32_t bone);
+std::array<float, 3> unbound_colour();
+
+// Recolours the cloud for a segmentation render: sh_dc set so that the colour is bone_colour()
+// (f_dc = (rgb - 0.5) / 0.28209479), sh_rest zeroed (view-independent). usage_error when the
+// sizes disagree.
+Status paint_segmentation(GaussianCloud& cloud, const Binding& binding);
+
+}  // namespace splatrig::rig

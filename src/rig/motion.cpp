@@ -1,0 +1,159 @@
+// motion.json and interpolation between frames.
+#include "splatrig/rig/motion.h"
+
+#include <cmath>
+
+#include "command_json.h"
+
+namespace splatrig::rig {
+
+namespace {
+
+using detail::field_error;
+using detail::Json;
+
+constexpr const char* kMotionFormat = "splatrig.motion/1";
+
+Result<Motion> parse_document(const Json& root) {
+  if (!root.is_object()) return format_error("not a motion (expected a JSON object)");
+  if (Status s = detail::check_format(root, kMotionFormat, true); !s) return s;
+  Motion m;
+  Result<const Json*> fps = detail::member(root, "", "fps");
+  if (!fps) return fps.status();
+  Result<double> f = detail::finite_number(**fps, "fps");
+  if (!f) return f.status();
+  if (!(*f > 0)) return field_error("fps", "must be > 0");
+  m.fps = *f;
+  Result<const Json*> frames = detail::member(root, "", "frames");
+  if (!frames) return frames.status();
+  if (!(*frames)->is_array()) return field_error("frames", "must be an array");
+  if ((*frames)->empty()) return field_error("frames", "must not be empty");
+  for (std::size_t i = 0; i < (*frames)->size(); ++i) {
+    const std::string path = detail::index_path("frames", i);
+    const Json& frame = (**frames)[i];
+    Result<const Json*> list = detail::member(frame, path, "commands");
+    if (!list) return list.status();
+    auto commands = detail::parse_command_list(**list, detail::child_path(path, "commands"));
+    if (!commands) return commands.status();
+    m.frames.push_back({std::move(*commands)});
+  }
+  return m;
+}
+
+bool same_axis(const RotationCommand& a, const RotationCommand& b) {
+  return a.joint == b.joint && a.axis == b.axis;
+}
+
+}  // namespace
+
+Result<Motion> parse_motion_json(std::string_view text, const std::string& source_name) {
+  Result<Json> root = detail::parse_json_text(text, source_name);
+  if (!root) return root.status();
+  Result<Motion> m = parse_document(*root);
+  if (!m) return m.status().with_file(source_name);
+  return m;
+}
+
+Result<Motion> read_motion_json(const std::string& path) {
+  Result<Json> root = detail::read_json_file(path);
+  if (!root) return root.status();
+  Result<Motion> m = parse_document(*root);
+  if (!m) return m.status().with_file(path);
+  return m;
+}
+
+std::string motion_to_json(const Motion& motion) {
+  nlohmann::ordered_json j;
+  j["format"] = kMotionFormat;
+  j["fps"] = motion.fps;
+  nlohmann::ordered_json frames = nlohmann::ordered_json::array();
+  for (const MotionFrame& f : motion.frames) {
+    nlohmann::ordered_json e;
+    e["commands"] = detail::commands_array(f.commands);
+    frames.push_back(e);
+  }
+  j["frames"] = frames;
+  return j.dump(2) + "\n";
+}
+
+Status write_motion_json(const Motion& motion, const std::string& path) {
+  if (!(motion.fps > 0) || !std::isfinite(motion.fps))
+    return usage_error("motion: fps must be a finite number > 0");
+  if (motion.frames.empty()) return usage_error("motion: no frames");
+  for (const MotionFrame& f : motion.frames)
+    for (const RotationCommand& c : f.commands)
+      if (Status s = validate_command(c); !s) return s;
+  return detail::write_text_atomic(path, motion_to_json(motion), "motion JSON");
+}
+
+const char* interpolation_name(Interpolation mode) {
+  return mode == Interpolation::kSlerp ? "slerp" : "angular";
+}
+
+Result<Interpolation> parse_interpolation(std::string_view name) {
+  if (name == "slerp") return Interpolation::kSlerp;
+  if (name == "angular") return Interpolation::kAngular;
+  return usage_error("unknown interpolation \"" + std::string(name) +
+                     "\" (expected \"slerp\" or \"angular\")");
+}
+
+std::vector<RotationCommand> interpolate_commands(std::span<const RotationCommand> a,
+                                                  std::span<const RotationCommand> b, double t) {
+  std::vector<bool> used(a.size(), false);
+  std::vector<RotationCommand> out;
+  out.reserve(a.size() + b.size());
+  for (const RotationCommand& cb : b) {
+    double from = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (!used[i] && same_axis(a[i], cb)) {
+        used[i] = true;
+        from = a[i].angle_deg;
+        break;
+      }
+    }
+    RotationCommand c = cb;
+    c.angle_deg = (1.0 - t) * from + t * cb.angle_deg;
+    out.push_back(c);
+  }
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (used[i]) continue;
+    RotationCommand c = a[i];
+    c.angle_deg = (1.0 - t) * a[i].angle_deg;
+    out.push_back(c);
+  }
+  return out;
+}
+
+Result<std::vector<Pose>> interpolate_motion(const Motion& motion, int steps, Interpolation mode) {
+  if (steps < 1) return usage_error("interpolation: steps must be >= 1");
+  if (motion.frames.empty()) return usage_error("interpolation: the motion has no frames");
+  std::vector<Pose> keys;
+  keys.reserve(motion.frames.size());
+  for (std::size_t f = 0; f < motion.frames.size(); ++f) {
+    Result<Pose> p = pose_from_commands(motion.frames[f].commands);
+    if (!p) return usage_error("frame " + std::to_string(f) + ": " + p.status().message());
+    keys.push_back(*p);
+  }
+  std::vector<Pose> out;
+  out.reserve((keys.size() - 1) * static_cast<std::size_t>(steps) + 1);
+  for (std::size_t f = 0; f + 1 < keys.size(); ++f) {
+    for (int s = 0; s < steps; ++s) {
+      const double t = static_cast<double>(s) / steps;
+      if (s == 0) {
+        out.push_back(keys[f]);
+      } else if (mode == Interpolation::kSlerp) {
+        out.push_back(interpolate_poses(keys[f], keys[f + 1], t));
+      } else {
+        const std::vector<RotationCommand> c =
+            interpolate_commands(motion.frames[f].commands, motion.frames[f + 1].commands, t);
+        Result<Pose> p = pose_from_commands(c);
+        if (!p) return p.status();
+        out.push_back(*p);
+      }
+    }
+  }
+  out.push_back(keys.back());
+  return out;
+}
+
+}  // namespace splatrig::rig

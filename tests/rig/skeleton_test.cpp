@@ -1,0 +1,261 @@
+// The joint tree, bone sets, and skeleton JSON (round trips and every bad-input case).
+#include "splatrig/rig/skeleton.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+#include <sstream>
+
+#include "stick_figure.h"
+#include "test_support.h"
+
+namespace splatrig::rig {
+namespace {
+
+using splatrig::testing::TempDir;
+
+// text with [at, at + n) replaced by with (concatenation: GCC 12 warns falsely on replace()).
+std::string spliced(const std::string& text, std::size_t at, std::size_t n,
+                    const std::string& with) {
+  return text.substr(0, at) + with + text.substr(at + n);
+}
+
+TEST(Skeleton, NamesRoundTrip) {
+  EXPECT_STREQ(joint_name(0), "nose");
+  EXPECT_STREQ(joint_name(11), "left_shoulder");
+  EXPECT_STREQ(joint_name(24), "right_hip");
+  EXPECT_STREQ(joint_name(32), "right_foot_index");
+  EXPECT_STREQ(joint_name(kPelvis), "pelvis");
+  EXPECT_STREQ(joint_name(kNeck), "neck");
+  EXPECT_EQ(joint_name(35), nullptr);
+  EXPECT_EQ(joint_name(-1), nullptr);
+  for (int j = 0; j < kRigJointCount; ++j) EXPECT_EQ(joint_from_name(joint_name(j)), j);
+  EXPECT_FALSE(joint_from_name("left_hipp").has_value());
+}
+
+TEST(Skeleton, MediaPipeConnections) {
+  const auto c = mediapipe_connections();
+  ASSERT_EQ(c.size(), 35u);
+  std::set<std::pair<int, int>> unique;
+  for (const JointPair& p : c) {
+    EXPECT_LT(p.a, p.b);
+    EXPECT_LT(p.b, kMediaPipeJointCount);
+    unique.insert({p.a, p.b});
+  }
+  EXPECT_EQ(unique.size(), 35u);
+  // A few that pin the list: the mouth, the torso sides, the hand and foot triangles.
+  for (auto want : {std::pair{9, 10}, {11, 23}, {12, 24}, {17, 19}, {18, 20}, {27, 31}, {29, 31}})
+    EXPECT_TRUE(unique.count(want)) << want.first << "-" << want.second;
+}
+
+TEST(Skeleton, TreeIsDepthFirstAndMatchesTheIssue) {
+  const JointTree& t = joint_tree();
+  EXPECT_EQ(t.order[0], kPelvis);
+  EXPECT_EQ(t.parent[kPelvis], -1);
+  std::array<bool, kRigJointCount> seen{};
+  for (int k = 0; k < kRigJointCount; ++k) {
+    const int j = t.order[k];
+    EXPECT_FALSE(seen[j]);
+    seen[j] = true;
+    if (j != kPelvis) {
+      EXPECT_TRUE(seen[t.parent[j]]) << "parent after child at " << j;
+    }
+    EXPECT_EQ(t.position_in_order[j], k);
+  }
+  EXPECT_EQ(t.parent[23], kPelvis);
+  EXPECT_EQ(t.parent[24], kPelvis);
+  EXPECT_EQ(t.parent[kNeck], kPelvis);
+  EXPECT_EQ(t.parent[11], kNeck);
+  EXPECT_EQ(t.parent[12], kNeck);
+  EXPECT_EQ(t.parent[0], kNeck);
+  for (int f = 1; f <= 10; ++f) EXPECT_EQ(t.parent[f], 0);
+  EXPECT_EQ(t.parent[13], 11);
+  EXPECT_EQ(t.parent[15], 13);
+  for (int h : {17, 19, 21}) EXPECT_EQ(t.parent[h], 15);
+  for (int h : {18, 20, 22}) EXPECT_EQ(t.parent[h], 16);
+  EXPECT_EQ(t.parent[25], 23);
+  EXPECT_EQ(t.parent[27], 25);
+  EXPECT_EQ(t.parent[29], 27);
+  EXPECT_EQ(t.parent[31], 27);
+  EXPECT_EQ(t.parent[32], 28);
+  // Subtree ranges agree with walking up the parents.
+  for (int a = 0; a < kRigJointCount; ++a)
+    for (int r = 0; r < kRigJointCount; ++r) {
+      bool below = false;
+      for (int x = a; x >= 0; x = t.parent[x]) below = below || x == r;
+      EXPECT_EQ(t.in_subtree(a, r), below) << a << " under " << r;
+    }
+  EXPECT_EQ(t.common_ancestor(17, 19), 15);
+  EXPECT_EQ(t.common_ancestor(11, 23), kPelvis);
+  EXPECT_EQ(t.common_ancestor(11, 12), kNeck);
+  EXPECT_EQ(t.common_ancestor(9, 10), 0);
+}
+
+TEST(Skeleton, BoneSets) {
+  EXPECT_EQ(bones_of(BoneSet::kMediaPipe).size(), 35u);
+  const auto tree = bones_of(BoneSet::kTree);
+  ASSERT_EQ(tree.size(), 34u);
+  const JointTree& t = joint_tree();
+  for (const JointPair& b : tree) {
+    EXPECT_LT(b.a, b.b);
+    EXPECT_TRUE(t.parent[b.a] == b.b || t.parent[b.b] == b.a);
+    // A tree bone is carried by its parent end.
+    const int parent = t.parent[b.a] == b.b ? b.b : b.a;
+    EXPECT_EQ(bone_carrier(b), parent);
+  }
+  EXPECT_EQ(bone_carrier({11, 23}), kPelvis);
+  EXPECT_EQ(bone_carrier({11, 12}), kNeck);
+  EXPECT_EQ(bone_carrier({27, 31}), 27);
+  EXPECT_EQ(bone_carrier({23, 33}), kPelvis);  // pelvis-hip: not moved by a hip rotation
+  EXPECT_STREQ(bone_set_name(BoneSet::kTree), "tree");
+  EXPECT_EQ(*parse_bone_set("mediapipe"), BoneSet::kMediaPipe);
+  EXPECT_FALSE(parse_bone_set("ozz").is_ok());
+}
+
+TEST(Skeleton, VirtualJoints) {
+  const Skeleton s = testing::t_pose_skeleton();
+  const auto p = rig_joint_positions(s);
+  EXPECT_EQ(p[kPelvis], 0.5 * (s.position[23] + s.position[24]));
+  EXPECT_EQ(p[kNeck], 0.5 * (s.position[11] + s.position[12]));
+  EXPECT_EQ(p[15], s.position[15]);
+}
+
+TEST(SkeletonJson, RoundTripIsExact) {
+  Skeleton s = testing::t_pose_skeleton();
+  s.position[5] = {0.1 + 1e-17, -3.0000000000000004, 1.0 / 3.0};
+  const TempDir dir;
+  ASSERT_TRUE(write_skeleton_json(s, dir.file("s.json")).is_ok());
+  Result<Skeleton> back = read_skeleton_json(dir.file("s.json"));
+  ASSERT_TRUE(back.is_ok()) << back.status().to_string();
+  for (int j = 0; j < kMediaPipeJointCount; ++j) EXPECT_EQ(back->position[j], s.position[j]) << j;
+  EXPECT_EQ(back->connections, s.connections);
+  EXPECT_EQ(back->up, s.up);
+  const std::string text = skeleton_to_json(s);
+  EXPECT_NE(text.find("\"format\": \"splatrig.skeleton/1\""), std::string::npos);
+  EXPECT_NE(text.find("\"name\": \"left_shoulder\""), std::string::npos);
+}
+
+// The paper's form (no format, joints + connections) and gt.json's keyed form.
+TEST(SkeletonJson, ReadsPlainAndKeyedForms) {
+  std::ostringstream plain_s, keyed_s;
+  plain_s << "{\"joints\": [";
+  keyed_s << "{\"joints\": {";
+  for (int j = 0; j < kMediaPipeJointCount; ++j) {
+    const char* sep = j ? "," : "";
+    plain_s << sep << "{\"id\": " << j << ", \"position\": [" << j << ", 1.5, -0.25]}";
+    keyed_s << sep << "\"" << j << "\": {\"name\": \"" << joint_name(j) << "\", \"position\": ["
+            << j << ", 1.5, -0.25], \"exact\": true}";
+  }
+  std::string plain = plain_s.str();
+  std::string keyed = keyed_s.str();
+  plain += "], \"connections\": [[11, 12], [23, 24]]}";
+  keyed += "}, \"units\": \"m\", \"up\": \"+y\"}";
+  Result<Skeleton> a = parse_skeleton_json(plain, "plain.json");
+  ASSERT_TRUE(a.is_ok()) << a.status().to_string();
+  EXPECT_EQ(a->position[7], Eigen::Vector3d(7, 1.5, -0.25));
+  ASSERT_EQ(a->connections.size(), 2u);
+  EXPECT_EQ(a->connections[1], (JointPair{23, 24}));
+  // gt.json writes "up": "+y"; "+q" is not an axis.
+  Result<Skeleton> b = parse_skeleton_json(spliced(keyed, keyed.find("+y"), 2, "+q"), "gt.json");
+  ASSERT_FALSE(b.is_ok());
+  EXPECT_NE(b.status().message().find("'up'"), std::string::npos) << b.status().to_string();
+  b = parse_skeleton_json(keyed, "gt.json");
+  ASSERT_TRUE(b.is_ok()) << b.status().to_string();
+  EXPECT_EQ(b->up, Eigen::Vector3d::UnitY());
+  EXPECT_EQ(b->position[32], Eigen::Vector3d(32, 1.5, -0.25));
+  EXPECT_EQ(b->connections.size(), 35u);  // defaults to MediaPipe's
+}
+
+// Starts from a valid document and breaks one thing; the error must name the JSON path.
+TEST(SkeletonJson, BadInputsNameThePath) {
+  const std::string good = skeleton_to_json(testing::t_pose_skeleton());
+  ASSERT_TRUE(parse_skeleton_json(good, "s.json").is_ok());
+  auto parsed = [](const std::string& text) {
+    Result<Skeleton> r = parse_skeleton_json(text, "s.json");
+    EXPECT_FALSE(r.is_ok());
+    if (!r.is_ok()) {
+      EXPECT_EQ(r.status().code(), ErrorCode::kBadFormat);
+      EXPECT_EQ(r.status().file(), "s.json");
+    }
+    return r.is_ok() ? std::string() : r.status().message();
+  };
+  auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string t = good;
+    const auto at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return spliced(t, at, from.size(), to);
+  };
+  EXPECT_NE(parsed("{").find("not valid JSON"), std::string::npos);
+  EXPECT_NE(parsed("[]").find("expected a JSON object"), std::string::npos);
+  EXPECT_NE(parsed(replaced("splatrig.skeleton/1", "splatrig.skeleton/9")).find("'format'"),
+            std::string::npos);
+  // A missing joint: drop joint 5's entry ("id": 5 ... up to the next entry).
+  {
+    std::string t = good;
+    const auto a = t.find("{\n      \"id\": 5,");
+    const auto b = t.find("{\n      \"id\": 6,");
+    ASSERT_NE(a, std::string::npos);
+    t.erase(a, b - a);
+    EXPECT_NE(parsed(t).find("missing joint 5 (right_eye)"), std::string::npos) << parsed(t);
+  }
+  EXPECT_NE(parsed(replaced("\"id\": 6,", "\"id\": 5,")).find("'joints[6].name'"),
+            std::string::npos);
+  {
+    std::string t = replaced("\"id\": 6,\n      \"name\": \"right_eye_outer\"",
+                             "\"id\": 5,\n      \"name\": \"right_eye\"");
+    EXPECT_NE(parsed(t).find("'joints[6]': duplicate joint id 5"), std::string::npos) << parsed(t);
+  }
+  EXPECT_NE(parsed(replaced("\"id\": 6,", "\"id\": 40,")).find("'joints[6].id'"),
+            std::string::npos);
+  EXPECT_NE(parsed(replaced("\"id\": 6,", "\"id\": 5.5,")).find("'joints[6].id'"),
+            std::string::npos);
+  // NaN is not JSON; null and 1e999 (inf) are the ways a NaN/inf position arrives.
+  {
+    std::string t = good;
+    const auto at = t.find("\"position\": [", t.find("\"id\": 3,"));
+    const auto num = at + std::string("\"position\": [\n        ").size();
+    const auto end = t.find(',', num);
+    std::string with_null = t;
+    with_null = spliced(with_null, num, end - num, "null");
+    EXPECT_NE(parsed(with_null).find("'joints[3].position[0]': must be a number"),
+              std::string::npos)
+        << parsed(with_null);
+    std::string with_inf = t;
+    with_inf = spliced(with_inf, num, end - num, "1e999");
+    const std::string m = parsed(with_inf);
+    EXPECT_TRUE(m.find("'joints[3].position[0]': must be finite") != std::string::npos ||
+                m.find("not valid JSON") != std::string::npos)
+        << m;
+    std::string with_nan = t;
+    with_nan = spliced(with_nan, num, end - num, "NaN");
+    EXPECT_NE(parsed(with_nan).find("not valid JSON"), std::string::npos);
+  }
+  EXPECT_NE(parsed(replaced("\"connections\": [\n    [\n      0,",
+                            "\"connections\": [\n    [\n      33,"))
+                .find("'connections[0][0]'"),
+            std::string::npos);
+  EXPECT_NE(parsed(replaced("\"units\": \"m\"", "\"units\": \"mm\"")).find("'units'"),
+            std::string::npos);
+  EXPECT_NE(parsed(replaced("\"joints\":", "\"jointz\":")).find("'joints': missing"),
+            std::string::npos);
+}
+
+// Every truncation of a valid document is refused cleanly (untrusted input).
+TEST(SkeletonJson, EveryPrefixIsRefused) {
+  const std::string good = skeleton_to_json(testing::t_pose_skeleton());
+  for (std::size_t n = 0; n + 2 < good.size(); n += 7) {  // the last bytes are "}\n"
+    Result<Skeleton> r = parse_skeleton_json(std::string_view(good).substr(0, n), "s.json");
+    ASSERT_FALSE(r.is_ok()) << n;
+    EXPECT_EQ(r.status().code(), ErrorCode::kBadFormat);
+  }
+}
+
+TEST(SkeletonJson, MissingFileIsUnreadable) {
+  const TempDir dir;
+  Result<Skeleton> r = read_skeleton_json(dir.file("nope.json"));
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_EQ(r.status().code(), ErrorCode::kUnreadable);
+}
+
+}  // namespace
+}  // namespace splatrig::rig
