@@ -16,5 +16,10 @@ void add_transform_command(CLI::App& app, Action& run);
 void add_synth_command(CLI::App& app, Action& run);
 void add_render_command(CLI::App& app, Action& run);
 void add_turntable_command(CLI::App& app, Action& run);
+void add_align_command(CLI::App& app, Action& run);
+void add_bind_command(CLI::App& app, Action& run);
+void add_pose_command(CLI::App& app, Action& run);
+void add_animate_command(CLI::App& app, Action& run);
+void add_detect_command(CLI::App& app, Action& run);
 
 }  // namespace splatrig::cli

@@ -16,6 +16,8 @@ enum ExitCode : int {
   kExitUnreadable = 3,   // input missing or unreadable
   kExitBadFormat = 4,    // input readable but invalid
   kExitWriteFailed = 5,  // output could not be written
+  kExitNoPerson = 6,     // detect: no person found in at least one input (output still written)
+  kExitMismatch = 7,     // detect --compare: a result is outside the accuracy bounds
 };
 
 inline int exit_code_for(const Status& s) {
@@ -44,6 +46,7 @@ inline void print_warnings(const std::string& file, const std::vector<std::strin
 
 constexpr const char* kExitCodeHelp =
     "Exit codes: 0 ok, 2 usage error, 3 unreadable input, 4 bad input format, 5 write failed, "
+    "6 no person detected (detect), 7 outside the accuracy bounds (detect --compare), "
     "1 internal error.";
 
 }  // namespace splatrig::cli

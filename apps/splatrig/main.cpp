@@ -24,6 +24,11 @@ int main(int argc, char** argv) {
   add_synth_command(app, run);
   add_render_command(app, run);
   add_turntable_command(app, run);
+  add_align_command(app, run);
+  add_bind_command(app, run);
+  add_pose_command(app, run);
+  add_animate_command(app, run);
+  add_detect_command(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -180,8 +180,8 @@ Result<Alignment> align_avatar(const GaussianCloud& avatar, const Skeleton& skel
   a.landmarks = *lm;
   for (int i = 0; i < kLandmarkCount; ++i) a.targets[i] = skeleton.position[kLandmarkJoints[i]];
   if (options.foot_target == FootTarget::kHeelToeMidpoint) {
-    a.targets[2] = 0.5 * (skeleton.position[29] + skeleton.position[31]);
-    a.targets[3] = 0.5 * (skeleton.position[30] + skeleton.position[32]);
+    a.targets[2] = 0.5 * skeleton.position[29] + 0.5 * skeleton.position[31];
+    a.targets[3] = 0.5 * skeleton.position[30] + 0.5 * skeleton.position[32];
   }
   Result<SimilarityFit> fit = solve_similarity(a.landmarks.position, a.targets);
   if (!fit) return fit.status();

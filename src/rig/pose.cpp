@@ -106,9 +106,8 @@ Result<RotationCommand> parse_command_string(std::string_view text) {
       v[i] = *d;
       start = comma + 1;
     }
-    if (v.norm() == 0) return fail("axis is zero");
-    if (!std::isfinite(v.norm())) return fail("axis is too large");
-    c.axis = v.normalized();
+    if (v.cwiseAbs().maxCoeff() == 0) return fail("axis is zero");
+    c.axis = v.stableNormalized();
     c.axis_name = 0;
   }
   const std::string_view angle = text.substr(c2 + 1);
@@ -156,9 +155,8 @@ Result<RotationCommand> parse_command_json(const Json& j, const std::string& pat
   } else {
     Result<Eigen::Vector3d> v = vector3(**axis, axis_path);
     if (!v) return v.status();
-    if (v->norm() == 0) return field_error(axis_path, "must not be zero");
-    if (!std::isfinite(v->norm())) return field_error(axis_path, "is too large");
-    c.axis = v->normalized();
+    if (v->cwiseAbs().maxCoeff() == 0) return field_error(axis_path, "must not be zero");
+    c.axis = v->stableNormalized();
     c.axis_name = 0;
   }
   Result<const Json*> angle = member(j, path, "angle");

@@ -190,8 +190,8 @@ Status Skeleton::validate() const {
 std::array<Eigen::Vector3d, kRigJointCount> rig_joint_positions(const Skeleton& skeleton) {
   std::array<Eigen::Vector3d, kRigJointCount> p;
   for (int j = 0; j < kMediaPipeJointCount; ++j) p[j] = skeleton.position[j];
-  p[kPelvis] = 0.5 * (skeleton.position[23] + skeleton.position[24]);
-  p[kNeck] = 0.5 * (skeleton.position[11] + skeleton.position[12]);
+  p[kPelvis] = 0.5 * skeleton.position[23] + 0.5 * skeleton.position[24];
+  p[kNeck] = 0.5 * skeleton.position[11] + 0.5 * skeleton.position[12];
   return p;
 }
 

@@ -1,0 +1,157 @@
+// splatrig animate RIG_DIR MOTION.json -o anim.gif|anim.mp4|frames/ [--steps N]
+//   [--interp slerp|angle] [--fps F] [--frames-dir DIR] [--width W --height H]
+//   [--background R,G,B] [--sh-degree N] [--threads N]
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "exit_codes.h"
+#include "progress.h"
+#include "render_settings.h"
+#include "rig_common.h"
+#include "splatrig/io/image.h"
+#include "splatrig/render/renderer.h"
+#include "splatrig/rig/motion.h"
+#include "splatrig/rig/pose.h"
+#include "splatrig/rig/rig_dir.h"
+
+namespace splatrig::cli {
+
+namespace {
+
+constexpr int kDefaultSide = 512;
+
+struct AnimateArgs {
+  std::string rig, motion, output, interp = "slerp", frames_dir;
+  int steps = 10;
+  double fps = 0;  // 0: the motion's fps × steps
+  double yaw = 0;
+  RenderSettings settings;
+};
+
+Result<rig::Interpolation> parse_interp(const std::string& text) {
+  if (text == "angle") return rig::Interpolation::kAngular;
+  Result<rig::Interpolation> m = rig::parse_interpolation(text);
+  if (!m) return usage_error("--interp '" + text + "': use slerp or angle");
+  return m;
+}
+
+int run_animate(const AnimateArgs& a) {
+  Result<io::AnimationKind> kind = io::animation_kind(a.output);
+  if (!kind) return report(kind.status());
+  std::string frames_dir = a.frames_dir;
+  if (!frames_dir.empty() && frames_dir.back() != '/') frames_dir += '/';
+  Result<rig::Interpolation> mode = parse_interp(a.interp);
+  if (!mode) return report(mode.status());
+  Result<render::RenderOptions> options = render_options(a.settings);
+  if (!options) return report(options.status());
+  if (!std::isfinite(a.yaw)) return report(usage_error("--yaw must be a finite angle in degrees"));
+  int width = 0, height = 0;
+  resolve_size(a.settings, kDefaultSide, &width, &height);
+
+  Result<rig::RigData> r = rig::read_rig_dir(a.rig);
+  if (!r) return report(r.status());
+  Result<rig::Motion> motion = rig::read_motion_json(a.motion);
+  if (!motion) return report(motion.status());
+  Result<std::vector<rig::Pose>> poses = rig::interpolate_motion(*motion, a.steps, *mode);
+  if (!poses) return report(poses.status());
+  const double fps = a.fps > 0 ? a.fps : motion->fps * a.steps;
+  if (!(fps > 0) || fps > 1000 || !std::isfinite(fps))
+    return report(usage_error("the frame rate (motion fps " + std::to_string(motion->fps) +
+                              " x --steps " + std::to_string(a.steps) +
+                              ") is outside (0, 1000]; give --fps"));
+
+  // Writers first, so an unwritable output fails before any rendering; an unfinished writer
+  // removes its temporary output, so a failure leaves nothing.
+  auto writer = io::open_animation(a.output, {width, height, fps});
+  if (!writer) return report(writer.status());
+  std::unique_ptr<io::AnimationWriter> frames;
+  if (!frames_dir.empty()) {
+    auto f = io::open_animation(frames_dir, {width, height, fps});
+    if (!f) return report(f.status());
+    frames = std::move(*f);
+  }
+
+  // Every frame poses the whole cloud: sorted by bone, each bone's Gaussians move as one batch
+  // (about twice as fast). Only the order changes, and the renderer's output does not depend on it
+  // beyond ties in depth, which it breaks by index: the order is deterministic.
+  if (Result<std::vector<std::uint32_t>> order = rig::sort_by_bone(r->avatar, r->binding); !order)
+    return report(order.status());
+  const auto rest = rig::rig_joint_positions(r->skeleton);
+  const render::Camera camera = rest_camera(r->avatar, width, height, a.yaw);
+  const auto start = std::chrono::steady_clock::now();
+  render::Renderer renderer;
+  render::Frame frame;
+  GaussianCloud posed;
+  ProgressBar progress("animate", static_cast<std::int64_t>(poses->size()));
+  for (const rig::Pose& pose : *poses) {
+    posed = r->avatar;
+    Status s = rig::apply_pose(posed, r->binding, rest, pose, a.settings.threads);
+    if (s) s = renderer.render(posed, camera, *options, &frame);
+    io::Image image;
+    if (s) image = render::to_image(frame);
+    if (s) s = (*writer)->add_frame(image);
+    if (s && frames) s = frames->add_frame(image);
+    if (!s) {
+      progress.stop();
+      return report(s);
+    }
+    progress.advance();
+  }
+  progress.stop();
+  if (Status s = (*writer)->finish(); !s) return report(s);
+  if (frames)
+    if (Status s = frames->finish(); !s) {
+      if (*kind != io::AnimationKind::kPngSequence)
+        std::remove(a.output.c_str());  // all or nothing
+      return report(s);
+    }
+  print_warnings(a.output, (*writer)->warnings());
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::fprintf(stderr,
+               "splatrig: animated %zu Gaussians: %zu key frames, %zu frames at %dx%d, %g fps "
+               "(%s interpolation, %d steps) in %.1f s, wrote %s%s%s\n",
+               r->avatar.size(), motion->frames.size(), poses->size(), width, height, fps,
+               rig::interpolation_name(*mode), a.steps, seconds, a.output.c_str(),
+               frames_dir.empty() ? "" : " and frames in ", frames_dir.c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_animate_command(CLI::App& app, Action& run) {
+  auto args = std::make_shared<AnimateArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "animate",
+      "Animate a rig with a motion (splatrig.motion/1: key frames of rotation commands, each "
+      "applied to the rest pose): --steps poses are interpolated between consecutive key frames "
+      "(slerp per joint, or the paper's linear angles with --interp angle), each posed and "
+      "rendered from one fixed front camera framed on the rest avatar, and written as a GIF, an "
+      "MP4 or PNG frames, encoded as they are rendered.");
+  sub->add_option("RIG_DIR", args->rig, "Rig directory written by `bind`")->required();
+  sub->add_option("MOTION", args->motion, "Motion JSON (splatrig.motion/1)")->required();
+  sub->add_option("-o,--output", args->output,
+                  "anim.gif, anim.mp4, or a directory (frames/) for frame_00000.png...; atomic")
+      ->required();
+  sub->add_option("--steps", args->steps, "Interpolated steps from one key frame to the next")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  sub->add_option("--interp", args->interp, "Interpolation: slerp (default) or angle")
+      ->capture_default_str();
+  sub->add_option("--fps", args->fps,
+                  "Output frames per second (default: the motion's fps times --steps)")
+      ->check(CLI::Range(0.01, 1000.0));
+  sub->add_option("--frames-dir", args->frames_dir, "Also write every frame as PNG into DIR");
+  sub->add_option("--yaw", args->yaw,
+                  "Turn the camera about +y towards the avatar's left, degrees (default 0: front)");
+  add_render_settings(sub, &args->settings, kDefaultSide);
+  sub->footer(kExitCodeHelp);
+  sub->callback([args, &run] { run = [args] { return run_animate(*args); }; });
+}
+
+}  // namespace splatrig::cli

@@ -1,0 +1,117 @@
+#include "rig_common.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <system_error>
+
+#include "splatrig/io/file_bytes.h"
+
+namespace splatrig::cli {
+
+namespace fs = std::filesystem;
+
+Status check_splat_output(const std::string& path, const char* option) {
+  const std::string ext = io::lower_extension(path);
+  if (ext == ".ply" || ext == ".splat") return Status::ok();
+  return usage_error(std::string(option) + " '" + path +
+                     "': avatars are written as .ply, .compressed.ply or .splat");
+}
+
+Status check_image_output(const std::string& path, const char* option) {
+  const std::string ext = io::lower_extension(path);
+  if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") return Status::ok();
+  return usage_error(std::string(option) + " '" + path +
+                     "': images are written as .png, .jpg or .jpeg");
+}
+
+render::Camera rest_camera(const GaussianCloud& rest_avatar, int width, int height,
+                           double yaw_deg) {
+  render::FramingOptions framing;
+  framing.width = width;
+  framing.height = height;
+  framing.margin = 0.14;  // a kick or a raised arm stays in frame
+  return render::orbit_camera(rest_avatar, yaw_deg, 0, framing);
+}
+
+Result<std::vector<rig::RotationCommand>> gather_commands(const std::string& commands_file,
+                                                          const std::vector<std::string>& rotate) {
+  std::vector<rig::RotationCommand> commands;
+  if (!commands_file.empty()) {
+    Result<std::vector<rig::RotationCommand>> read = rig::read_commands_json(commands_file);
+    if (!read) return read.status();
+    commands = std::move(*read);
+  }
+  for (const std::string& text : rotate) {
+    Result<rig::RotationCommand> c = rig::parse_command_string(text);
+    if (!c) return usage_error("--rotate: " + c.status().message());
+    commands.push_back(*c);
+  }
+  return commands;
+}
+
+OutputGuard::~OutputGuard() {
+  if (keep_) return;
+  for (const auto& p : paths_) std::remove(p.c_str());
+}
+
+Status OutputGuard::add(Status s, const std::string& path) {
+  if (s) paths_.push_back(path);
+  return s;
+}
+
+namespace {
+
+// A temporary directory removed with its contents unless released.
+struct TempDirGuard {
+  fs::path path;
+  ~TempDirGuard() {
+    if (path.empty()) return;
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+}  // namespace
+
+Status write_rig_dir_all_or_nothing(const rig::RigData& rig, const std::string& dir_text,
+                                    const std::vector<std::pair<std::string, io::Image>>& extra) {
+  // "out/rig/" names the same directory as "out/rig".
+  fs::path dir = fs::path(dir_text).lexically_normal();
+  if (!dir.has_filename()) dir = dir.parent_path();
+  if (dir.empty()) return usage_error("-o: the rig directory name is empty");
+  std::error_code ec;
+  const bool exists = fs::exists(dir, ec);
+  if (exists) {
+    if (!fs::is_directory(dir, ec))
+      return usage_error("-o '" + dir_text + "': exists and is not a directory");
+    if (!fs::exists(dir / "rig.json", ec) && !fs::is_empty(dir, ec))
+      return usage_error("-o '" + dir_text +
+                         "': exists and is not a rig directory (no rig.json); not overwriting it");
+  }
+  TempDirGuard tmp{io::temporary_path_next_to(dir.string())};
+  if (Status s = rig::write_rig_dir(rig, tmp.path.string()); !s) return s;
+  for (const auto& [name, image] : extra)
+    if (Status s = io::write_image(image, (tmp.path / name).string()); !s) return s;
+
+  if (!exists) {
+    fs::rename(tmp.path, dir, ec);
+    if (ec)
+      return write_error("cannot create the rig directory: " + ec.message()).with_file(dir_text);
+    tmp.path.clear();
+    return Status::ok();
+  }
+  // Into an existing rig: file by file, rig.json last (a directory without it is incomplete).
+  std::vector<std::string> names = {"avatar.ply", "skeleton.json", "binding.bin"};
+  for (const auto& e : extra) names.push_back(e.first);
+  names.push_back("rig.json");
+  fs::remove(dir / "rig.json", ec);  // marks the old rig incomplete while its files are replaced
+  for (const std::string& name : names) {
+    fs::rename(tmp.path / name, dir / name, ec);
+    if (ec)
+      return write_error("cannot replace the file: " + ec.message())
+          .with_file((dir / name).string());
+  }
+  return Status::ok();
+}
+
+}  // namespace splatrig::cli

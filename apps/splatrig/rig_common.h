@@ -1,0 +1,61 @@
+// What the rig commands (align, bind, pose, animate) share: output path checks, the fixed camera
+// framed on the rest avatar, rotation commands from the command line, all-or-nothing outputs.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "splatrig/core/gaussian_cloud.h"
+#include "splatrig/core/status.h"
+#include "splatrig/io/image.h"
+#include "splatrig/render/camera.h"
+#include "splatrig/rig/pose.h"
+#include "splatrig/rig/rig_dir.h"
+
+namespace splatrig::cli {
+
+// kUsage naming `option` unless path ends in .ply or .splat (what write_splat_file writes;
+// .compressed.ply ends in .ply).
+Status check_splat_output(const std::string& path, const char* option);
+// kUsage naming `option` unless path ends in .png, .jpg or .jpeg.
+Status check_image_output(const std::string& path, const char* option);
+
+// The camera framed on the rest avatar, with room for limbs that move out of the rest
+// silhouette; every frame of a pose or animation uses this one camera. yaw_deg 0 is the front
+// view; the camera orbits about +y towards the avatar's left (render::orbit_camera).
+render::Camera rest_camera(const GaussianCloud& rest_avatar, int width, int height,
+                           double yaw_deg = 0);
+
+// The commands of an optional commands file (pose.json, read first) followed by the --rotate
+// strings in order ("24:x:-75"). kUsage for a bad --rotate (naming it), the reader's error for a
+// bad file.
+Result<std::vector<rig::RotationCommand>> gather_commands(const std::string& commands_file,
+                                                          const std::vector<std::string>& rotate);
+
+// Files written so far; removed again on destruction unless keep() was called, so a failed run
+// leaves nothing behind.
+class OutputGuard {
+ public:
+  OutputGuard() = default;
+  OutputGuard(const OutputGuard&) = delete;
+  OutputGuard& operator=(const OutputGuard&) = delete;
+  ~OutputGuard();
+  // Records path when s is ok (it was written); returns s.
+  Status add(Status s, const std::string& path);
+  void keep() { keep_ = true; }
+
+ private:
+  std::vector<std::string> paths_;
+  bool keep_ = false;
+};
+
+// Writes a rig directory all or nothing: the rig files (rig_dir.h) plus the `extra` images
+// (file name → image, e.g. segmentation.png) go to a hidden temporary directory next to `dir`,
+// which then becomes `dir` (a rename) or, when `dir` already holds a rig (has rig.json) or is
+// empty, has its files moved into `dir` one by one, rig.json last. kUsage when `dir` exists and is
+// a file or a non-empty directory that is not a rig; kWriteFailed naming the file otherwise.
+Status write_rig_dir_all_or_nothing(const rig::RigData& rig, const std::string& dir,
+                                    const std::vector<std::pair<std::string, io::Image>>& extra);
+
+}  // namespace splatrig::cli
