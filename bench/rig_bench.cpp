@@ -1,6 +1,7 @@
 // Rig targets: binding 1M Gaussians to the 34 tree bones within 30 ms (2 cores), and posing 1M
 // SH3 Gaussians with every joint moved within 3x a memcpy of the cloud (BM_Memcpy in
-// transform_bench.cpp; BM_RigCopyBaseline here does the same copy for a side-by-side reading).
+// transform_bench.cpp copies the same cloud: --benchmark_filter='PoseAllJoints|Memcpy' prints
+// both).
 #include <benchmark/benchmark.h>
 
 #include <cstring>
@@ -139,28 +140,5 @@ BENCHMARK(BM_PoseAllJoints)
     ->Args({1, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-
-// The same copy as BM_Memcpy (transform_bench.cpp), repeated here so one run prints both.
-void BM_RigCopyBaseline(benchmark::State& state) {
-  const GaussianCloud& src = source_cloud();
-  GaussianCloud dst = src;
-  auto copy = [](FloatArray& to, const FloatArray& from) {
-    if (!from.empty()) std::memcpy(to.data(), from.data(), from.size() * sizeof(float));
-  };
-  for (auto _ : state) {
-    copy(dst.pos, src.pos);
-    copy(dst.log_scale, src.log_scale);
-    copy(dst.quat_wxyz, src.quat_wxyz);
-    copy(dst.opacity_logit, src.opacity_logit);
-    copy(dst.sh_dc, src.sh_dc);
-    copy(dst.sh_rest, src.sh_rest);
-    copy(dst.normal, src.normal);
-    benchmark::DoNotOptimize(dst.sh_rest.data());
-    benchmark::ClobberMemory();
-  }
-  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * src.byte_size()));
-  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * src.size()));
-}
-BENCHMARK(BM_RigCopyBaseline)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "split_mix_rng.h"
+
 namespace splatrig {
 
 namespace {
@@ -13,19 +15,7 @@ namespace {
 using Eigen::Matrix3f;
 using Eigen::Vector3f;
 
-// SplitMix64, as in synthetic_cloud.cpp: identical everywhere, unlike std:: distributions.
-struct Rng {
-  std::uint64_t state;
-  std::uint64_t next() {
-    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  float uniform(float lo, float hi) {  // [lo, hi)
-    const double u = static_cast<double>(next() >> 11) * 0x1.0p-53;
-    return static_cast<float>(lo + (hi - lo) * u);
-  }
+struct Rng : detail::SplitMix64 {
   Vector3f unit_vector() {  // uniform on the sphere
     const float z = uniform(-1, 1);
     const float phi = uniform(0, 2 * std::numbers::pi_v<float>);
@@ -451,7 +441,7 @@ SyntheticHuman make_synthetic_human(const SyntheticHumanOptions& o) {
   for (std::size_t si = 0; si < solids.size(); ++si) {
     const Solid& s = solids[si];
     if (quota[si] == 0) continue;
-    Rng rng{(static_cast<std::uint64_t>(o.seed) << 32 | si) * 0x2545F4914F6CDD1Dull + 7};
+    Rng rng{{(static_cast<std::uint64_t>(o.seed) << 32 | si) * 0x2545F4914F6CDD1Dull + 7}};
     // Disc size from the local spacing, kept well below the solid's own curvature radius.
     const float spacing = std::sqrt(s.area() / static_cast<float>(quota[si]));
     const float sigma = std::clamp(1.1f * spacing, 0.0006f, 0.35f * s.smallest_radius());

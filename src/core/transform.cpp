@@ -60,13 +60,7 @@ Kernel make_kernel(const Similarity& xf) {
   k.rescale = xf.scale != 1.0;
   k.delta_log_scale = static_cast<float>(std::log(xf.scale));
   if (k.rotate) {
-    const std::array<double, 4> q = rotation_quat_wxyz(xf.rotation);
-    const double a = q[0], b = q[1], c = q[2], d = q[3];
-    const std::array<double, 16> left = {a, -b, -c, -d,  //
-                                         b, a,  -d, c,   //
-                                         c, d,  a,  -b,  //
-                                         d, -c, b,  a};
-    for (int i = 0; i < 16; ++i) k.quat_left[i] = static_cast<float>(left[i]);
+    k.quat_left = rotation_quat_left_matrix(xf.rotation);
     k.sh = make_sh_rotation(xf.rotation);
   }
   return k;
@@ -215,6 +209,18 @@ std::array<double, 4> rotation_quat_wxyz(const Eigen::Matrix3d& rotation) {
   q.normalize();
   const double sign = q.w() < 0.0 ? -1.0 : 1.0;
   return {sign * q.w(), sign * q.x(), sign * q.y(), sign * q.z()};
+}
+
+std::array<float, 16> rotation_quat_left_matrix(const Eigen::Matrix3d& rotation) {
+  const std::array<double, 4> q = rotation_quat_wxyz(rotation);
+  const double a = q[0], b = q[1], c = q[2], d = q[3];
+  const std::array<double, 16> left = {a, -b, -c, -d,  //
+                                       b, a,  -d, c,   //
+                                       c, d,  a,  -b,  //
+                                       d, -c, b,  a};
+  std::array<float, 16> m{};
+  for (int i = 0; i < 16; ++i) m[i] = static_cast<float>(left[i]);
+  return m;
 }
 
 Status apply_similarity(GaussianCloud& cloud, const Similarity& xf, int thread_count) {

@@ -31,13 +31,7 @@ BoneKernel make_kernel(const RigidTransform& xf) {
     for (int j = 0; j < 3; ++j) k.rotation[i * 3 + j] = static_cast<float>(xf.rotation(i, j));
     k.translation[i] = static_cast<float>(xf.translation[i]);
   }
-  const std::array<double, 4> q = rotation_quat_wxyz(xf.rotation);
-  const double a = q[0], b = q[1], c = q[2], d = q[3];
-  const std::array<double, 16> left = {a, -b, -c, -d,  //
-                                       b, a,  -d, c,   //
-                                       c, d,  a,  -b,  //
-                                       d, -c, b,  a};
-  for (int i = 0; i < 16; ++i) k.quat_left[i] = static_cast<float>(left[i]);
+  k.quat_left = rotation_quat_left_matrix(xf.rotation);
   k.sh = make_sh_rotation(xf.rotation);
   return k;
 }

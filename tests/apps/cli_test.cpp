@@ -11,12 +11,9 @@
 namespace splatrig {
 namespace {
 
+using testing::count_lines;
 using testing::run_cli;
 using testing::TempDir;
-
-int count_lines(const std::string& s) {
-  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
-}
 
 TEST(Cli, HelpAndVersion) {
   const auto help = run_cli({"--help"});

@@ -16,12 +16,9 @@
 namespace splatrig {
 namespace {
 
+using testing::count_lines;
 using testing::run_cli;
 using testing::TempDir;
-
-int count_lines(const std::string& s) {
-  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
-}
 
 bool models_present() {
   return pose::model_path(pose::ModelKind::kPoseDetection).is_ok() &&

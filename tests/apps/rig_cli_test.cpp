@@ -25,14 +25,11 @@ namespace splatrig {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::count_lines;
 using testing::run_cli;
 using testing::TempDir;
 
 constexpr std::size_t kCount = 3000;
-
-int count_lines(const std::string& s) {
-  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
-}
 
 void write_text(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;

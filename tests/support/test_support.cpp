@@ -114,6 +114,10 @@ bool have_program(const std::string& name) {
   return run_command("command -v " + name + " >/dev/null 2>&1 && echo yes") == "yes";
 }
 
+int count_lines(const std::string& s) {
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
+
 std::string probe_video(const std::string& file) {
   return run_command(
       "ffprobe -v error -count_frames -select_streams v:0 -show_entries "

@@ -68,5 +68,7 @@ struct CliRun {
   std::string out, err;
 };
 CliRun run_cli(const std::vector<std::string>& args);
+// Newlines in s: a CLI error must be exactly one line.
+int count_lines(const std::string& s);
 
 }  // namespace splatrig::testing

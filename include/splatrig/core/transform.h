@@ -55,6 +55,10 @@ Similarity translate_by(const Eigen::Vector3d& t);  // pure translation
 // convention 3DGS uses to build a Gaussian's rotation from quat_wxyz.
 std::array<double, 4> rotation_quat_wxyz(const Eigen::Matrix3d& rotation);
 
+// The left-multiplication matrix of rotation_quat_wxyz(rotation), rounded to float once:
+// [4, 4] row-major, so that q -> q_R (x) q is one mat-vec product per Gaussian.
+std::array<float, 16> rotation_quat_left_matrix(const Eigen::Matrix3d& rotation);
+
 // Transforms every Gaussian of `cloud` in place by xf:
 //   pos        <- s R pos + t
 //   quat_wxyz  <- q_R (x) quat_wxyz (Hamilton product; the input's norm is kept, not
