@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 namespace splatrig::autorig {
@@ -15,7 +16,13 @@ Eigen::Vector3d ray_direction(const render::Camera& cam, const Eigen::Vector2d& 
   return (cam.rotation_cam_world.transpose() * d_cam).normalized();
 }
 
-bool solve_rays(std::span<const Observation> obs, const std::vector<int>& use, Eigen::Vector3d* x) {
+// Rays that are parallel or 180 degrees apart (a front and a back view at the same height) fix no
+// depth: for two unit-weight rays θ apart the eigenvalues of A = Σ w (I - d dᵀ) are 2 and
+// 1 ± |cos θ|. A set counts as solvable when its smallest eigenvalue is at least
+// (1 - cos min_angle) / 2 of the largest: as well conditioned as two equal rays min_angle away
+// from parallel and from opposite.
+bool solve_rays(std::span<const Observation> obs, const std::vector<int>& use, double min_angle_deg,
+                Eigen::Vector3d* x) {
   Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   for (const int k : use) {
@@ -26,8 +33,9 @@ bool solve_rays(std::span<const Observation> obs, const std::vector<int>& use, E
     b += o.weight * p * o.camera->position_world();
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(a);
-  // Parallel rays leave one direction unconstrained: the smallest eigenvalue vanishes.
-  if (eig.info() != Eigen::Success || eig.eigenvalues()[0] <= 1e-9 * eig.eigenvalues()[2])
+  const double min_ratio =
+      std::max(1e-9, 0.5 * (1.0 - std::cos(min_angle_deg * std::numbers::pi / 180.0)));
+  if (eig.info() != Eigen::Success || eig.eigenvalues()[0] <= min_ratio * eig.eigenvalues()[2])
     return false;
   *x = a.ldlt().solve(b);
   return x->allFinite();
@@ -97,6 +105,38 @@ double body_reprojection(const RenderedView& v, bool swap,
   return sum;
 }
 
+// The views that agree best: every well-conditioned pair of views gives a two-ray point; the pair
+// whose point has the largest total weight of views within outlier_px wins (then the smaller sum
+// of their errors, then the earlier pair), and its inliers are returned (empty when no pair
+// solves). Greedy dropping alone can end on two views that agree on a wrong point, outvoting
+// five that agree on the right one (seen on a shared avatar: a wrist 43 cm off).
+std::vector<int> consensus_views(std::span<const Observation> obs, const std::vector<int>& use,
+                                 const TriangulationOptions& options) {
+  std::vector<int> best;
+  double best_sum = 0, best_weight = -1;
+  for (std::size_t p = 0; p < use.size(); ++p)
+    for (std::size_t q = p + 1; q < use.size(); ++q) {
+      Eigen::Vector3d x;
+      if (!solve_rays(obs, {use[p], use[q]}, options.min_ray_angle_deg, &x)) continue;
+      std::vector<int> in;
+      double sum = 0, wsum = 0;
+      for (const int k : use) {
+        const double e = reprojection_px(obs[static_cast<std::size_t>(k)], x);
+        if (e <= options.outlier_px) {
+          in.push_back(k);
+          sum += e;
+          wsum += obs[static_cast<std::size_t>(k)].weight;
+        }
+      }
+      if (wsum > best_weight || (wsum == best_weight && sum < best_sum)) {
+        best = std::move(in);
+        best_sum = sum;
+        best_weight = wsum;
+      }
+    }
+  return best;
+}
+
 }  // namespace
 
 int mirror_landmark(int landmark) {
@@ -110,8 +150,12 @@ TriangulatedPoint triangulate_point(std::span<const Observation> observations,
   for (std::size_t k = 0; k < observations.size(); ++k)
     if (observations[k].camera && observations[k].weight > 0) use.push_back(static_cast<int>(k));
   Eigen::Vector3d x;
+  if (use.size() >= 3) {
+    std::vector<int> in = consensus_views(observations, use, options);
+    if (in.size() >= 3) use = std::move(in);
+  }
   while (use.size() >= 2) {
-    if (!solve_rays(observations, use, &x)) return out;
+    if (!solve_rays(observations, use, options.min_ray_angle_deg, &x)) return out;
     std::vector<double> err;
     for (const int k : use) err.push_back(reprojection_px(observations[static_cast<std::size_t>(k)], x));
     const auto worst = std::max_element(err.begin(), err.end());
@@ -122,7 +166,7 @@ TriangulatedPoint triangulate_point(std::span<const Observation> observations,
       std::vector<int> rest = use;
       rest.erase(rest.begin() + (worst - err.begin()));
       Eigen::Vector3d y;
-      if (solve_rays(observations, rest, &y)) {
+      if (solve_rays(observations, rest, options.min_ray_angle_deg, &y)) {
         std::vector<double> rest_err;
         for (const int k : rest) rest_err.push_back(reprojection_px(observations[static_cast<std::size_t>(k)], y));
         std::nth_element(rest_err.begin(), rest_err.begin() + static_cast<std::ptrdiff_t>(rest_err.size() / 2),

@@ -1,5 +1,5 @@
 // Triangulation: exact recovery of a point from synthetic cameras, outlier rejection, parallel
-// rays, weights, the left/right mirror table, and whole skeletons from synthetic views (exact
+// rays, nearly opposite rays, the consensus of views, weights, the left/right mirror table, and whole skeletons from synthetic views (exact
 // projections of the synthetic human's joints), including views with their labels swapped.
 #include "splatrig/autorig/triangulation.h"
 
@@ -152,6 +152,48 @@ TEST(TriangulatePoint, ParallelRaysAreRejected) {
   std::vector<Observation> obs = observe(two, kPoint);
   obs[1].weight = 0;
   EXPECT_FALSE(autorig::triangulate_point(obs).ok);
+}
+
+// Two views that agree on a wrong point (both moved by the same 3D offset, as when BlazePose
+// takes one hand for the other in both) against five that agree on the true one: the consensus
+// keeps the five. Found on a shared avatar (quaternius_women_casual, views at 5 degrees pitch):
+// leave-one-out dropping alone ended on two such views and put the wrist 43 cm off.
+TEST(TriangulatePoint, TwoViewsAgreeingOnAWrongPointAreOutvoted) {
+  for (int n = 5; n <= 8; ++n) {
+    const std::vector<render::Camera> cams = ring_cameras(n);
+    for (const Eigen::Vector3d& offset :
+         {Eigen::Vector3d(0.35, -0.2, 0.1), Eigen::Vector3d(-0.1, 0.3, 0.25)}) {
+      std::vector<Observation> obs = observe(cams, kPoint);
+      for (const std::size_t k : {1u, 2u}) obs[k].xy_px = project(cams[k], kPoint + offset);
+      const TriangulatedPoint p = autorig::triangulate_point(obs);
+      ASSERT_TRUE(p.ok);
+      EXPECT_EQ(p.used.size(), static_cast<std::size_t>(n - 2)) << n << " views";
+      EXPECT_LT((p.position_world - kPoint).norm(), 1e-6) << n << " views";
+    }
+  }
+}
+
+// A front and a back view at the same height see a point along nearly opposite rays and fix no
+// depth: 10 degrees from opposite is below min_ray_angle_deg (20) and is refused; 30 is fitted.
+TEST(TriangulatePoint, NearlyOppositeRaysAreRejected) {
+  for (const auto& [apart_deg, ok] :
+       {std::pair{170.0, false}, {150.0, true}, {10.0, false}, {30.0, true}}) {
+    const std::vector<render::Camera> cams{orbit(kPoint, 0, 0, 3), orbit(kPoint, apart_deg, 0, 3)};
+    const TriangulatedPoint p = autorig::triangulate_point(observe(cams, kPoint));
+    EXPECT_EQ(p.ok, ok) << apart_deg << " degrees apart";
+    if (ok) {
+      EXPECT_LT((p.position_world - kPoint).norm(), 1e-9);
+    }
+  }
+  // The outlier step never drops down to such a pair: with a front, a back and an oblique view
+  // 30 px off, the oblique one is the worst, but without it no depth is left, so all three stay.
+  const std::vector<render::Camera> cams{orbit(kPoint, 0, 0, 3), orbit(kPoint, 175, 0, 3),
+                                         orbit(kPoint, 60, 0, 3)};
+  std::vector<Observation> obs = observe(cams, kPoint);
+  obs[2].xy_px += Eigen::Vector2d(0, 30);
+  const TriangulatedPoint p = autorig::triangulate_point(obs);
+  ASSERT_TRUE(p.ok);
+  EXPECT_EQ(p.used.size(), 3u);
 }
 
 TEST(TriangulatePoint, WeightsPullTowardsTheHeavierRay) {

@@ -2,10 +2,15 @@
 //
 // Each landmark seen in a view is a ray from that camera's centre. A joint is the point nearest
 // to its rays in the weighted least-squares sense (the linear "midpoint" triangulation: minimise
-// Σ wᵥ |(I − dᵥdᵥᵀ)(X − Cᵥ)|²), with outlier rejection: the view with the largest reprojection
-// error is dropped while more than two views remain and its error against the fit of the OTHER
-// views (leave one out) is above the threshold — judged against a fit that includes it, an
-// outlier spreads its error over every view and hides in the median when there are few.
+// Σ wᵥ |(I − dᵥdᵥᵀ)(X − Cᵥ)|²), with outlier rejection in two steps. Consensus: every pair of
+// views whose rays are at least min_ray_angle_deg from parallel and from opposite gives a
+// two-ray point; the views within outlier_px of the best-supported one (largest total weight)
+// are kept when there are three or more. Then the view with the largest reprojection error is
+// dropped while more than two views remain and its error against the fit of the OTHER views
+// (leave one out) is above the threshold — judged against a fit that includes it, an outlier
+// spreads its error over every view and hides in the median when there are few. A set of rays
+// worse conditioned than two rays min_ray_angle_deg apart is never fitted (front and back views
+// at one height fix no depth).
 //
 // Left and right: BlazePose labels the person's sides anatomically in front and back views alike,
 // but now and then it takes a back for a front and swaps every pair. Given the body's facing,
@@ -38,6 +43,9 @@ struct TriangulationOptions {
   double outlier_px = 12;
   double outlier_median_factor = 3;
   double min_visibility = 0.5;  // landmark visibility a view needs to count (see below)
+  // A set of rays must be as well conditioned as two rays this far from parallel and from
+  // opposite (degrees); an outlier is only dropped when the views left still are.
+  double min_ray_angle_deg = 20;
   // triangulate_skeleton: limb joints (11–16, 23–28) are triangulated again with each view's
   // weight times sin² of the angle between its ray and the limb (from the first pass).
   bool limb_foreshortening_weights = true;
@@ -47,7 +55,7 @@ struct TriangulatedPoint {
   Eigen::Vector3d position_world = Eigen::Vector3d::Zero();
   std::vector<int> used;  // view indices kept
   double rms_px = 0;      // reprojection error over the kept views
-  bool ok = false;        // false: fewer than two usable, non-parallel rays
+  bool ok = false;        // false: fewer than two usable rays, or too close to parallel
 };
 
 // One point from its observations (at least two with non-parallel rays, else ok = false).
