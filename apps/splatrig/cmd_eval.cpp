@@ -73,16 +73,21 @@ void print_skinning(const eval::SkinningEvaluation& e) {
   std::printf("%s: %zu Gaussians (%zu unbound); weight distance to GT: hard %.3f, smooth %.3f\n",
               e.avatar.c_str(), e.gaussians, e.unbound, e.weight_distance_hard,
               e.weight_distance_smooth);
-  std::printf("  %-2s %-28s %7s | %-23s | %-23s | %-20s\n", "k", "pose", "near",
-              "mean cm  hard/lbs/dqs", "near cm  hard/lbs/dqs", "gap %  hard/lbs/dqs");
+  std::printf("  %-2s %-28s %7s | %-23s | %-23s | %-20s | %-21s\n", "k", "pose", "near",
+              "mean cm  hard/lbs/dqs", "near cm  hard/lbs/dqs", "gap %  hard/lbs/dqs",
+              "true w: mean/near/gap");
   for (const eval::PoseEvaluation& p : e.poses) {
     const auto& m = p.mode;
+    const eval::ModeFigures& t = p.true_weights;
     std::printf(
-        "  %-2d %-28s %7zu | %6.2f %6.2f %6.2f    | %6.2f %6.2f %6.2f    | %5.2f %5.2f %5.2f\n",
+        "  %-2d %-28s %7zu | %6.2f %6.2f %6.2f    | %6.2f %6.2f %6.2f    | %5.2f %5.2f %5.2f    "
+        "| %5.2f %5.2f %5.2f\n",
         p.k, p.name.substr(0, 28).c_str(), p.near_count, 100 * m[0].mean_m, 100 * m[1].mean_m,
         100 * m[2].mean_m, 100 * m[0].near_mean_m, 100 * m[1].near_mean_m, 100 * m[2].near_mean_m,
-        100 * m[0].gap_fraction, 100 * m[1].gap_fraction, 100 * m[2].gap_fraction);
+        100 * m[0].gap_fraction, 100 * m[1].gap_fraction, 100 * m[2].gap_fraction,
+        100 * t.mean_m, 100 * t.near_mean_m, 100 * t.gap_fraction);
   }
+  std::printf("  (true w: the GT weights moved onto our rig, LBS: the floor our joints allow)\n");
 }
 
 int run_skinning_eval(const EvalArgs& a) {
@@ -179,7 +184,9 @@ void add_eval_command(CLI::App& app, Action& run) {
       "hard binding, LBS and DQS, and compared with the GT posed Gaussians (the mesh's own LBS "
       "with the true weights): mean position error, the same within 10 cm of a bent joint, the "
       "fraction of GT-covered pixels (front + side renders) left uncovered, and the distance of "
-      "our weights to the true ones (half L1 per Gaussian, 0 = equal, 1 = disjoint).");
+      "our weights to the true ones (half L1 per Gaussian, 0 = equal, 1 = disjoint). The last "
+      "columns pose the true weights themselves on our rig (LBS): the error our 35 joints leave "
+      "even with perfect weights.");
   sub->add_option("RIG_DIR", args->rig, "Rig directory (written by bind)");
   sub->add_option("--gt", args->gt,
                   "Ground-truth joints in the input avatar's frame: gt.json ({\"joints\": "

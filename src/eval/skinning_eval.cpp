@@ -179,6 +179,59 @@ double weight_distance(const GtAvatar& avatar, const rig::SkinWeights& ours) {
   return n ? sum / static_cast<double>(n) : 0;
 }
 
+rig::SkinWeights gt_weights_on_rig(const GtAvatar& avatar) {
+  const std::span<const rig::JointPair> bones = rig::bones_of(rig::kDefaultBoneSet);
+  const rig::JointTree& tree = rig::joint_tree();
+  std::array<int, rig::kRigJointCount> bone_of{};
+  bone_of.fill(-1);
+  for (std::size_t k = 0; k < bones.size(); ++k) {
+    int& b = bone_of[static_cast<std::size_t>(rig::bone_carrier(bones[k]))];
+    if (b < 0) b = static_cast<int>(k);
+  }
+  for (int j = 0; j < rig::kRigJointCount; ++j) {  // leaves: the nearest carrying ancestor
+    int a = j;
+    while (bone_of[static_cast<std::size_t>(a)] < 0 && tree.parent[static_cast<std::size_t>(a)] >= 0)
+      a = tree.parent[static_cast<std::size_t>(a)];
+    if (bone_of[static_cast<std::size_t>(j)] < 0) bone_of[static_cast<std::size_t>(j)] = bone_of[static_cast<std::size_t>(a)];
+  }
+  rig::SkinWeights w;
+  w.bone_set = rig::kDefaultBoneSet;
+  w.bone_count = static_cast<std::uint32_t>(bones.size());
+  const std::size_t n = avatar.weights.size();
+  w.bone.resize(n);
+  w.weight.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    JointWeights jw;  // here: per bone
+    for (std::size_t s = 0; s < 4; ++s)
+      if (avatar.weights.weight[i][s] > 0)
+        jw.add(bone_of[static_cast<std::size_t>(
+                   avatar.rig_joint_of_model[avatar.weights.bone[i][s]])],
+               avatar.weights.weight[i][s]);
+    // Falling weight, ties to the lower bone (insertion sort of at most 4).
+    std::array<std::size_t, 4> order{0, 1, 2, 3};
+    const auto before = [&](std::size_t p, std::size_t q) {
+      return jw.w[p] != jw.w[q] ? jw.w[p] > jw.w[q] : jw.joint[p] < jw.joint[q];
+    };
+    for (std::size_t a = 1; a < static_cast<std::size_t>(jw.n) && a < 4; ++a)
+      for (std::size_t b = a; b > 0 && before(order[b], order[b - 1]); --b)
+        std::swap(order[b], order[b - 1]);
+    double sum = 0;
+    for (int k = 0; k < jw.n; ++k) sum += jw.w[static_cast<std::size_t>(k)];
+    if (!(sum > 0)) {  // no weight at all: left in place, as unbound Gaussians are
+      w.bone[i].fill(rig::kUnbound);
+      w.weight[i].fill(0.0f);
+      continue;
+    }
+    for (std::size_t k = 0; k < rig::kMaxBonesPerGaussian; ++k) {
+      const bool used = static_cast<int>(k) < jw.n;
+      const std::size_t o = order[used ? k : 0];
+      w.bone[i][k] = static_cast<std::uint16_t>(jw.joint[o]);
+      w.weight[i][k] = used ? static_cast<float>(jw.w[o] / sum) : 0.0f;
+    }
+  }
+  return w;
+}
+
 Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
                                              const SkinningEvalOptions& options) {
   if (Status s = options.validate(); !s) return s;
@@ -199,6 +252,8 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
   const rig::SkinWeights hard_weights = rig::SkinWeights::from_hard(*hard);
   out.weight_distance_hard = weight_distance(avatar, hard_weights);
   out.weight_distance_smooth = weight_distance(avatar, *smooth);
+  const rig::SkinWeights true_weights = gt_weights_on_rig(avatar);
+  if (Status s = true_weights.validate(); !s) return s;
 
   const std::array<render::Camera, 2> cameras = gap_cameras(avatar.cloud, options.render_size);
   render::RenderOptions ro;
@@ -258,15 +313,8 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
           }
       }
     }
-    for (int m = 0; m < kModeCount; ++m) {
-      GaussianCloud ours = avatar.cloud;
-      const rig::Skinning mode = m == 0   ? rig::Skinning::kHard
-                                 : m == 1 ? rig::Skinning::kLinear
-                                          : rig::Skinning::kDualQuaternion;
-      if (Status s = rig::apply_skinning(ours, m == 0 ? hard_weights : *smooth, xf, mode, threads);
-          !s)
-        return s;
-      ModeFigures& f = pe.mode[static_cast<std::size_t>(m)];
+    // Errors and gaps of one posed cloud; picture_slot >= 1 also paints it into the picture.
+    const auto score = [&](const GaussianCloud& ours, ModeFigures& f, int picture_slot) -> Status {
       position_errors(ours, *gt, near, f);
       std::size_t open = 0;
       for (int c = 0; c < 2; ++c) {
@@ -274,7 +322,7 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
           return s;
         for (std::size_t q = 0; q < px; ++q)
           open += gt_mask[static_cast<std::size_t>(c)][q] && frame.alpha[q] < options.covered_alpha;
-        if (options.pictures && c == 0) {
+        if (options.pictures && picture_slot >= 1 && c == 0) {
           const io::Image img = render::to_image(frame);
           for (int y = 0; y < options.render_size; ++y)
             for (int x = 0; x < options.render_size; ++x) {
@@ -283,7 +331,7 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
                   static_cast<std::size_t>(x);
               const std::uint8_t* s = &img.pixels[3 * q];
               const bool gap = gt_mask[0][q] && frame.alpha[q] < options.covered_alpha;
-              paint_pixel(pe.picture, options.render_size * (m + 1), y, x,
+              paint_pixel(pe.picture, options.render_size * picture_slot, y, x,
                           gap ? std::array<std::uint8_t, 3>{230, 20, 20}
                               : std::array<std::uint8_t, 3>{s[0], s[1], s[2]});
             }
@@ -291,7 +339,22 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
       }
       f.gap_fraction =
           pe.covered_px ? static_cast<double>(open) / static_cast<double>(pe.covered_px) : 0;
+      return Status::ok();
+    };
+    for (int m = 0; m < kModeCount; ++m) {
+      GaussianCloud ours = avatar.cloud;
+      const rig::Skinning mode = m == 0   ? rig::Skinning::kHard
+                                 : m == 1 ? rig::Skinning::kLinear
+                                          : rig::Skinning::kDualQuaternion;
+      if (Status s = rig::apply_skinning(ours, m == 0 ? hard_weights : *smooth, xf, mode, threads);
+          !s)
+        return s;
+      if (Status s = score(ours, pe.mode[static_cast<std::size_t>(m)], m + 1); !s) return s;
     }
+    GaussianCloud ours = avatar.cloud;
+    if (Status s = rig::apply_skinning(ours, true_weights, xf, rig::Skinning::kLinear, threads); !s)
+      return s;
+    if (Status s = score(ours, pe.true_weights, 0); !s) return s;
     out.poses.push_back(std::move(pe));
   }
   return out;
@@ -301,7 +364,10 @@ std::string skinning_evaluation_to_json(const std::vector<SkinningEvaluation>& e
   nlohmann::ordered_json j;
   j["format"] = "splatrig.skinning_eval/1";
   nlohmann::ordered_json avatars = nlohmann::ordered_json::array();
-  std::array<double, kModeCount> mean{}, near{}, gap_max{};
+  // Columns: the modes, then the true weights.
+  constexpr int kColumns = kModeCount + 1;
+  const auto column_name = [](int c) { return c < kModeCount ? mode_name(c) : "true_weights_lbs"; };
+  std::array<double, kColumns> mean{}, near{}, gap_max{};
   std::size_t count = 0;
   for (const SkinningEvaluation& e : evals) {
     nlohmann::ordered_json a;
@@ -316,16 +382,16 @@ std::string skinning_evaluation_to_json(const std::vector<SkinningEvaluation>& e
       q["name"] = p.name;
       q["near_gaussians"] = p.near_count;
       q["covered_px"] = p.covered_px;
-      for (int m = 0; m < kModeCount; ++m) {
-        const ModeFigures& f = p.mode[static_cast<std::size_t>(m)];
-        q[mode_name(m)] = {{"mean_cm", 100 * f.mean_m},
-                           {"near_mean_cm", 100 * f.near_mean_m},
-                           {"max_cm", 100 * f.max_m},
-                           {"gap_percent", 100 * f.gap_fraction}};
-        mean[static_cast<std::size_t>(m)] += f.mean_m;
-        near[static_cast<std::size_t>(m)] += f.near_mean_m;
-        gap_max[static_cast<std::size_t>(m)] =
-            std::max(gap_max[static_cast<std::size_t>(m)], f.gap_fraction);
+      for (int c = 0; c < kColumns; ++c) {
+        const ModeFigures& f = c < kModeCount ? p.mode[static_cast<std::size_t>(c)] : p.true_weights;
+        q[column_name(c)] = {{"mean_cm", 100 * f.mean_m},
+                             {"near_mean_cm", 100 * f.near_mean_m},
+                             {"max_cm", 100 * f.max_m},
+                             {"gap_percent", 100 * f.gap_fraction}};
+        mean[static_cast<std::size_t>(c)] += f.mean_m;
+        near[static_cast<std::size_t>(c)] += f.near_mean_m;
+        gap_max[static_cast<std::size_t>(c)] =
+            std::max(gap_max[static_cast<std::size_t>(c)], f.gap_fraction);
       }
       ++count;
       poses.push_back(std::move(q));
@@ -336,10 +402,10 @@ std::string skinning_evaluation_to_json(const std::vector<SkinningEvaluation>& e
   j["avatars"] = std::move(avatars);
   nlohmann::ordered_json summary;
   const double n = count ? static_cast<double>(count) : 1.0;
-  for (int m = 0; m < kModeCount; ++m)
-    summary[mode_name(m)] = {{"mean_cm", 100 * mean[static_cast<std::size_t>(m)] / n},
-                             {"near_mean_cm", 100 * near[static_cast<std::size_t>(m)] / n},
-                             {"gap_percent_max", 100 * gap_max[static_cast<std::size_t>(m)]}};
+  for (int c = 0; c < kColumns; ++c)
+    summary[column_name(c)] = {{"mean_cm", 100 * mean[static_cast<std::size_t>(c)] / n},
+                               {"near_mean_cm", 100 * near[static_cast<std::size_t>(c)] / n},
+                               {"gap_percent_max", 100 * gap_max[static_cast<std::size_t>(c)]}};
   summary["poses"] = count;
   summary["near_ratio_hard_over_lbs"] = near[1] > 0 ? near[0] / near[1] : 0.0;
   summary["near_ratio_hard_over_dqs"] = near[2] > 0 ? near[0] / near[2] : 0.0;

@@ -36,6 +36,9 @@ TEST(SkinningEval, OurOwnRigReproducesASyntheticGroundTruth) {
     // The GT is LBS with these weights and our FK's matrices: LBS is exact up to float rounding.
     EXPECT_LT(lbs.max_m, 1e-4) << p.name;
     EXPECT_LT(lbs.gap_fraction, 1e-3) << p.name;
+    // The GT weights moved onto our rig are the same skin: exact as well.
+    EXPECT_LT(p.true_weights.max_m, 1e-4) << p.name;
+    EXPECT_LT(p.true_weights.gap_fraction, 1e-3) << p.name;
     EXPECT_GT(p.near_count, 100u) << p.name;
     EXPECT_GT(hard.near_mean_m, 20 * lbs.near_mean_m) << p.name;
     EXPECT_LT(dqs.near_mean_m, hard.near_mean_m) << p.name;
@@ -47,6 +50,29 @@ TEST(SkinningEval, OurOwnRigReproducesASyntheticGroundTruth) {
   const std::string json = skinning_evaluation_to_json({*e});
   EXPECT_NE(json.find("\"format\": \"splatrig.skinning_eval/1\""), std::string::npos);
   EXPECT_NE(json.find("\"near_ratio_hard_over_lbs\""), std::string::npos);
+  EXPECT_NE(json.find("\"true_weights_lbs\""), std::string::npos);
+}
+
+TEST(SkinningEval, TrueWeightsOnOurRigAreValidAndFollowTheCarriers) {
+  testing::TempDir dir;
+  synthetic_gt::write_folder(dir.path());
+  Result<GtAvatar> a = read_gt_avatar(dir.path().string());
+  ASSERT_TRUE(a.is_ok()) << a.status().to_string();
+  const rig::SkinWeights w = gt_weights_on_rig(*a);
+  ASSERT_TRUE(w.validate().is_ok()) << w.validate().to_string();
+  ASSERT_EQ(w.size(), a->cloud.size());
+  // Per rig joint the moved weights sum to the GT's: weight distance 0.
+  EXPECT_LT(weight_distance(*a, w), 1e-6);
+  // Everything on one joint that carries no bone (a leaf) goes to its ancestor's bone.
+  GtAvatar leaf = *a;
+  for (auto& b : leaf.weights.bone) b = {0, 0, 0, 0};
+  for (auto& x : leaf.weights.weight) x = {1, 0, 0, 0};
+  leaf.rig_joint_of_model.assign(leaf.rig_joint_of_model.size(), 31);  // left foot index
+  const rig::SkinWeights lw = gt_weights_on_rig(leaf);
+  ASSERT_TRUE(lw.validate().is_ok()) << lw.validate().to_string();
+  const int carrier = rig::bone_carrier(rig::bones_of(rig::kDefaultBoneSet)[lw.bone[0][0]]);
+  EXPECT_EQ(carrier, rig::joint_tree().parent[31]);
+  EXPECT_EQ(lw.weight[0][0], 1.0f);
 }
 
 TEST(SkinningEval, PoseFromGtGivesOurForwardKinematicsBack) {
@@ -108,10 +134,23 @@ TEST(SkinningEvalShared, TableOnTheSharedAvatars) {
     const bool mesh_tpose = std::string(name) != "cesiumman";
     for (const PoseEvaluation& p : e->poses) {
       const auto& m = p.mode;
-      std::printf("  %-28s mean %.2f/%.2f/%.2f cm  near %.2f/%.2f/%.2f cm  gap %.2f/%.2f/%.2f %%\n",
-                  p.name.c_str(), 100 * m[0].mean_m, 100 * m[1].mean_m, 100 * m[2].mean_m,
-                  100 * m[0].near_mean_m, 100 * m[1].near_mean_m, 100 * m[2].near_mean_m,
-                  100 * m[0].gap_fraction, 100 * m[1].gap_fraction, 100 * m[2].gap_fraction);
+      const ModeFigures& t = p.true_weights;
+      std::printf(
+          "  %-28s mean %.2f/%.2f/%.2f cm  near %.2f/%.2f/%.2f cm  gap %.2f/%.2f/%.2f %%  "
+          "true weights %.2f cm %.2f %%\n",
+          p.name.c_str(), 100 * m[0].mean_m, 100 * m[1].mean_m, 100 * m[2].mean_m,
+          100 * m[0].near_mean_m, 100 * m[1].near_mean_m, 100 * m[2].near_mean_m,
+          100 * m[0].gap_fraction, 100 * m[1].gap_fraction, 100 * m[2].gap_fraction,
+          100 * t.mean_m, 100 * t.gap_fraction);
+      // The GT weights on our rig reproduce every pose our joints can express exactly (all but
+      // the twist inside the spine and CesiumMan's walk): this checks the pose mapping, and says
+      // the error left in those poses is the weights' alone. Measured: max 1e-6 m.
+      const bool expressible = mesh_tpose && p.name.find("twist") == std::string::npos;
+      if (expressible) {
+        EXPECT_LT(t.max_m, 1e-5) << name << " " << p.name;
+      } else {
+        EXPECT_GT(t.mean_m, 1e-3) << name << " " << p.name;
+      }
       // Goal: <= 1 cm mean for LBS/DQS. Reached on the T-pose avatars; CesiumMan's walk bends its
       // spine chain, which our tree (no spine joints) cannot follow.
       if (mesh_tpose) {

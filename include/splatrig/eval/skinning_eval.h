@@ -14,6 +14,9 @@
 //   weight distance  per Gaussian, half the L1 distance between our weights and the GT weights,
 //                    both summed per rig joint whose motion they follow (bone_carrier for ours,
 //                    rig_joint_of_model for the GT): 0 = the same skin, 1 = disjoint; the mean.
+//   true weights     the GT weights moved onto our rig (gt_weights_on_rig) and posed by LBS with
+//                    our skeleton: what the rig's joints allow with perfect weights, so the part
+//                    of the error that no weight computation can remove.
 // Our tree has no spine joints: a GT rotation inside the spine (the torso twist pose) reaches
 // our rig at the neck, so torso Gaussians below it cannot follow exactly.
 #pragma once
@@ -58,6 +61,7 @@ struct PoseEvaluation {
   std::size_t near_count = 0;  // Gaussians near a bent joint
   std::size_t covered_px = 0;  // GT-covered pixels, front + side
   std::array<ModeFigures, kModeCount> mode;
+  ModeFigures true_weights;  // LBS with the GT weights on our rig (see above)
   // With options.pictures: GT | hard | LBS | DQS front renders side by side on grey, pixels the
   // GT covers and the pose leaves uncovered in red.
   io::Image picture;
@@ -76,14 +80,21 @@ rig::Pose pose_from_gt(const GtAvatar& avatar, const GtPose& pose);
 // Half the L1 distance between per-rig-joint weight sums, mean over the Gaussians (see above).
 double weight_distance(const GtAvatar& avatar, const rig::SkinWeights& ours);
 
+// The GT weights on our bones: each model joint's weight goes to the rig joint that follows it
+// (rig_joint_of_model), summed there, onto the first tree bone that joint carries (bone_carrier;
+// a joint that carries none, a leaf, hands its weight to its nearest ancestor that does); the 4
+// largest, renormalised. Valid rig::SkinWeights over the default (tree) bone set.
+rig::SkinWeights gt_weights_on_rig(const GtAvatar& avatar);
+
 // The whole evaluation of one avatar. usage_error on bad options; errors of the rig steps.
 Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
                                              const SkinningEvalOptions& options = {});
 
 // {"format": "splatrig.skinning_eval/1", "avatars": [{"avatar", "gaussians", "unbound",
 //   "weight_distance": {"hard", "smooth"}, "poses": [{"k", "name", "near_gaussians",
-//   "covered_px", "hard": {"mean_cm", "near_mean_cm", "max_cm", "gap_percent"}, "lbs", "dqs"}]}],
-//  "summary": {"hard"|"lbs"|"dqs": {"mean_cm", "near_mean_cm", "gap_percent_max"},
+//   "covered_px", "hard": {"mean_cm", "near_mean_cm", "max_cm", "gap_percent"}, "lbs", "dqs",
+//   "true_weights_lbs"}]}],
+//  "summary": {"hard"|"lbs"|"dqs"|"true_weights_lbs": {"mean_cm", "near_mean_cm", "gap_percent_max"},
 //              "near_ratio_hard_over_lbs", "near_ratio_hard_over_dqs"}}
 std::string skinning_evaluation_to_json(const std::vector<SkinningEvaluation>& evals);
 
