@@ -143,17 +143,13 @@ int mirror_landmark(int landmark) {
   return landmark >= 0 && landmark < 33 ? kMirror[static_cast<std::size_t>(landmark)] : landmark;
 }
 
-TriangulatedPoint triangulate_point(std::span<const Observation> observations,
-                                    const TriangulationOptions& options) {
+namespace {
+
+// Leave-one-out dropping from `use` (indices into obs); `use` ends as the views kept.
+TriangulatedPoint drop_outliers(std::span<const Observation> observations, std::vector<int>& use,
+                                const TriangulationOptions& options) {
   TriangulatedPoint out;
-  std::vector<int> use;
-  for (std::size_t k = 0; k < observations.size(); ++k)
-    if (observations[k].camera && observations[k].weight > 0) use.push_back(static_cast<int>(k));
   Eigen::Vector3d x;
-  if (use.size() >= 3) {
-    std::vector<int> in = consensus_views(observations, use, options);
-    if (in.size() >= 3) use = std::move(in);
-  }
   while (use.size() >= 2) {
     if (!solve_rays(observations, use, options.min_ray_angle_deg, &x)) return out;
     std::vector<double> err;
@@ -187,6 +183,40 @@ TriangulatedPoint triangulate_point(std::span<const Observation> observations,
     for (const int k : use) out.used.push_back(observations[static_cast<std::size_t>(k)].view);
     out.ok = true;
     return out;
+  }
+  return out;
+}
+
+// Total weight of the views in `use` that see x within outlier_px.
+double support(std::span<const Observation> observations, const std::vector<int>& use,
+               const Eigen::Vector3d& x, double outlier_px) {
+  double w = 0;
+  for (const int k : use)
+    if (reprojection_px(observations[static_cast<std::size_t>(k)], x) <= outlier_px)
+      w += observations[static_cast<std::size_t>(k)].weight;
+  return w;
+}
+
+}  // namespace
+
+TriangulatedPoint triangulate_point(std::span<const Observation> observations,
+                                    const TriangulationOptions& options) {
+  std::vector<int> use;
+  for (std::size_t k = 0; k < observations.size(); ++k)
+    if (observations[k].camera && observations[k].weight > 0) use.push_back(static_cast<int>(k));
+  std::vector<int> kept = use;
+  TriangulatedPoint out = drop_outliers(observations, kept, options);
+  if (use.size() >= 3) {
+    // Fewer views agree with dropping's point than with the best consensus: start again from
+    // the consensus.
+    std::vector<int> in = consensus_views(observations, use, options);
+    double in_weight = 0;
+    for (const int k : in) in_weight += observations[static_cast<std::size_t>(k)].weight;
+    if (in.size() >= 3 &&
+        (!out.ok || in_weight > support(observations, use, out.position_world, options.outlier_px))) {
+      TriangulatedPoint again = drop_outliers(observations, in, options);
+      if (again.ok) out = std::move(again);
+    }
   }
   return out;
 }

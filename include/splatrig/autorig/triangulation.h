@@ -2,15 +2,16 @@
 //
 // Each landmark seen in a view is a ray from that camera's centre. A joint is the point nearest
 // to its rays in the weighted least-squares sense (the linear "midpoint" triangulation: minimise
-// Σ wᵥ |(I − dᵥdᵥᵀ)(X − Cᵥ)|²), with outlier rejection in two steps. Consensus: every pair of
-// views whose rays are at least min_ray_angle_deg from parallel and from opposite gives a
-// two-ray point; the views within outlier_px of the best-supported one (largest total weight)
-// are kept when there are three or more. Then the view with the largest reprojection error is
-// dropped while more than two views remain and its error against the fit of the OTHER views
-// (leave one out) is above the threshold — judged against a fit that includes it, an outlier
-// spreads its error over every view and hides in the median when there are few. A set of rays
-// worse conditioned than two rays min_ray_angle_deg apart is never fitted (front and back views
-// at one height fix no depth).
+// Σ wᵥ |(I − dᵥdᵥᵀ)(X − Cᵥ)|²), with outlier rejection: the view with the largest reprojection
+// error is dropped while more than two views remain and its error against the fit of the OTHER
+// views (leave one out) is above the threshold — judged against a fit that includes it, an
+// outlier spreads its error over every view and hides in the median when there are few. That
+// can still end on two views that agree on a wrong point, so a consensus checks it: every pair
+// of views gives a two-ray point, and when the views within outlier_px of the best-supported
+// one (three or more) outweigh those within outlier_px of dropping's point, dropping starts
+// again from them. A set of
+// rays worse conditioned than two rays min_ray_angle_deg from parallel or opposite is never
+// fitted (a front and a back view at one height fix no depth).
 //
 // Left and right: BlazePose labels the person's sides anatomically in front and back views alike,
 // but now and then it takes a back for a front and swaps every pair. Given the body's facing,
