@@ -84,8 +84,8 @@ void print_skinning(const eval::SkinningEvaluation& e) {
         "| %5.2f %5.2f %5.2f\n",
         p.k, p.name.substr(0, 28).c_str(), p.near_count, 100 * m[0].mean_m, 100 * m[1].mean_m,
         100 * m[2].mean_m, 100 * m[0].near_mean_m, 100 * m[1].near_mean_m, 100 * m[2].near_mean_m,
-        100 * m[0].gap_fraction, 100 * m[1].gap_fraction, 100 * m[2].gap_fraction,
-        100 * t.mean_m, 100 * t.near_mean_m, 100 * t.gap_fraction);
+        100 * m[0].gap_fraction, 100 * m[1].gap_fraction, 100 * m[2].gap_fraction, 100 * t.mean_m,
+        100 * t.near_mean_m, 100 * t.gap_fraction);
   }
   std::printf("  (true w: the GT weights moved onto our rig, LBS: the floor our joints allow)\n");
 }

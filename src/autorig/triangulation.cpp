@@ -105,48 +105,48 @@ double body_reprojection(const RenderedView& v, bool swap,
   return sum;
 }
 
+// The views in `use` that see x within outlier_px: their indices, their total weight and the
+// sum of their errors.
+struct Inliers {
+  std::vector<int> views;
+  double weight = 0, error_sum = 0;
+};
+
+Inliers inliers(std::span<const Observation> obs, const std::vector<int>& use,
+                const Eigen::Vector3d& x, double outlier_px) {
+  Inliers in;
+  for (const int k : use) {
+    const double e = reprojection_px(obs[static_cast<std::size_t>(k)], x);
+    if (e > outlier_px) continue;
+    in.views.push_back(k);
+    in.weight += obs[static_cast<std::size_t>(k)].weight;
+    in.error_sum += e;
+  }
+  return in;
+}
+
 // The views that agree best: every well-conditioned pair of views gives a two-ray point; the pair
-// whose point has the largest total weight of views within outlier_px wins (then the smaller sum
-// of their errors, then the earlier pair), and its inliers are returned (empty when no pair
-// solves). Greedy dropping alone can end on two views that agree on a wrong point, outvoting
-// five that agree on the right one (seen on a shared avatar: a wrist 43 cm off).
-std::vector<int> consensus_views(std::span<const Observation> obs, const std::vector<int>& use,
-                                 const TriangulationOptions& options) {
-  std::vector<int> best;
-  double best_sum = 0, best_weight = -1;
+// whose point has the largest total weight of inliers wins (then the smaller sum of their
+// errors, then the earlier pair), and its inliers are returned (none when no pair solves).
+// Greedy dropping alone can end on two views that agree on a wrong point, outvoting five that
+// agree on the right one (seen on a shared avatar: a wrist 43 cm off).
+Inliers consensus_views(std::span<const Observation> obs, const std::vector<int>& use,
+                        const TriangulationOptions& options) {
+  Inliers best;
+  best.weight = -1;
   for (std::size_t p = 0; p < use.size(); ++p)
     for (std::size_t q = p + 1; q < use.size(); ++q) {
       Eigen::Vector3d x;
       if (!solve_rays(obs, {use[p], use[q]}, options.min_ray_angle_deg, &x)) continue;
-      std::vector<int> in;
-      double sum = 0, wsum = 0;
-      for (const int k : use) {
-        const double e = reprojection_px(obs[static_cast<std::size_t>(k)], x);
-        if (e <= options.outlier_px) {
-          in.push_back(k);
-          sum += e;
-          wsum += obs[static_cast<std::size_t>(k)].weight;
-        }
-      }
-      if (wsum > best_weight || (wsum == best_weight && sum < best_sum)) {
+      Inliers in = inliers(obs, use, x, options.outlier_px);
+      if (in.weight > best.weight || (in.weight == best.weight && in.error_sum < best.error_sum))
         best = std::move(in);
-        best_sum = sum;
-        best_weight = wsum;
-      }
     }
   return best;
 }
 
-}  // namespace
-
-int mirror_landmark(int landmark) {
-  return landmark >= 0 && landmark < 33 ? kMirror[static_cast<std::size_t>(landmark)] : landmark;
-}
-
-namespace {
-
-// Leave-one-out dropping from `use` (indices into obs); `use` ends as the views kept.
-TriangulatedPoint drop_outliers(std::span<const Observation> observations, std::vector<int>& use,
+// Leave-one-out dropping, starting from `use` (indices into observations).
+TriangulatedPoint drop_outliers(std::span<const Observation> observations, std::vector<int> use,
                                 const TriangulationOptions& options) {
   TriangulatedPoint out;
   Eigen::Vector3d x;
@@ -187,34 +187,26 @@ TriangulatedPoint drop_outliers(std::span<const Observation> observations, std::
   return out;
 }
 
-// Total weight of the views in `use` that see x within outlier_px.
-double support(std::span<const Observation> observations, const std::vector<int>& use,
-               const Eigen::Vector3d& x, double outlier_px) {
-  double w = 0;
-  for (const int k : use)
-    if (reprojection_px(observations[static_cast<std::size_t>(k)], x) <= outlier_px)
-      w += observations[static_cast<std::size_t>(k)].weight;
-  return w;
-}
-
 }  // namespace
+
+int mirror_landmark(int landmark) {
+  return landmark >= 0 && landmark < 33 ? kMirror[static_cast<std::size_t>(landmark)] : landmark;
+}
 
 TriangulatedPoint triangulate_point(std::span<const Observation> observations,
                                     const TriangulationOptions& options) {
   std::vector<int> use;
   for (std::size_t k = 0; k < observations.size(); ++k)
     if (observations[k].camera && observations[k].weight > 0) use.push_back(static_cast<int>(k));
-  std::vector<int> kept = use;
-  TriangulatedPoint out = drop_outliers(observations, kept, options);
+  TriangulatedPoint out = drop_outliers(observations, use, options);
   if (use.size() >= 3) {
     // Fewer views agree with dropping's point than with the best consensus: start again from
     // the consensus.
-    std::vector<int> in = consensus_views(observations, use, options);
-    double in_weight = 0;
-    for (const int k : in) in_weight += observations[static_cast<std::size_t>(k)].weight;
-    if (in.size() >= 3 &&
-        (!out.ok || in_weight > support(observations, use, out.position_world, options.outlier_px))) {
-      TriangulatedPoint again = drop_outliers(observations, in, options);
+    Inliers best = consensus_views(observations, use, options);
+    if (best.views.size() >= 3 &&
+        (!out.ok ||
+         best.weight > inliers(observations, use, out.position_world, options.outlier_px).weight)) {
+      TriangulatedPoint again = drop_outliers(observations, std::move(best.views), options);
       if (again.ok) out = std::move(again);
     }
   }

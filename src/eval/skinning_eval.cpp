@@ -188,11 +188,11 @@ rig::SkinWeights gt_weights_on_rig(const GtAvatar& avatar) {
     int& b = bone_of[static_cast<std::size_t>(rig::bone_carrier(bones[k]))];
     if (b < 0) b = static_cast<int>(k);
   }
-  for (int j = 0; j < rig::kRigJointCount; ++j) {  // leaves: the nearest carrying ancestor
-    int a = j;
-    while (bone_of[static_cast<std::size_t>(a)] < 0 && tree.parent[static_cast<std::size_t>(a)] >= 0)
-      a = tree.parent[static_cast<std::size_t>(a)];
-    if (bone_of[static_cast<std::size_t>(j)] < 0) bone_of[static_cast<std::size_t>(j)] = bone_of[static_cast<std::size_t>(a)];
+  // Leaves take their parent's bone; parents come first in the tree's order.
+  for (const int j : tree.order) {
+    const int parent = tree.parent[static_cast<std::size_t>(j)];
+    if (bone_of[static_cast<std::size_t>(j)] < 0 && parent >= 0)
+      bone_of[static_cast<std::size_t>(j)] = bone_of[static_cast<std::size_t>(parent)];
   }
   rig::SkinWeights w;
   w.bone_set = rig::kDefaultBoneSet;
@@ -204,9 +204,9 @@ rig::SkinWeights gt_weights_on_rig(const GtAvatar& avatar) {
     JointWeights jw;  // here: per bone
     for (std::size_t s = 0; s < 4; ++s)
       if (avatar.weights.weight[i][s] > 0)
-        jw.add(bone_of[static_cast<std::size_t>(
-                   avatar.rig_joint_of_model[avatar.weights.bone[i][s]])],
-               avatar.weights.weight[i][s]);
+        jw.add(
+            bone_of[static_cast<std::size_t>(avatar.rig_joint_of_model[avatar.weights.bone[i][s]])],
+            avatar.weights.weight[i][s]);
     // Falling weight, ties to the lower bone (insertion sort of at most 4).
     std::array<std::size_t, 4> order{0, 1, 2, 3};
     const auto before = [&](std::size_t p, std::size_t q) {
@@ -383,7 +383,8 @@ std::string skinning_evaluation_to_json(const std::vector<SkinningEvaluation>& e
       q["near_gaussians"] = p.near_count;
       q["covered_px"] = p.covered_px;
       for (int c = 0; c < kColumns; ++c) {
-        const ModeFigures& f = c < kModeCount ? p.mode[static_cast<std::size_t>(c)] : p.true_weights;
+        const ModeFigures& f =
+            c < kModeCount ? p.mode[static_cast<std::size_t>(c)] : p.true_weights;
         q[column_name(c)] = {{"mean_cm", 100 * f.mean_m},
                              {"near_mean_cm", 100 * f.near_mean_m},
                              {"max_cm", 100 * f.max_m},

@@ -94,6 +94,12 @@ SkinWeights random_weights(std::size_t n, TestRng& rng, int max_bones = 4) {
   return w;
 }
 
+// Gaussians 0, step, 2 step, ... unbound (they must stay put).
+void unbind_every(SkinWeights& w, std::size_t step) {
+  for (std::size_t i = 0; i < w.size(); i += step)
+    set_weights(w, i, {kUnbound, kUnbound, kUnbound, kUnbound}, {0, 0, 0, 0});
+}
+
 bool same_bytes(const FloatArray& a, const FloatArray& b) {
   return a.size() == b.size() &&
          (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
@@ -531,8 +537,7 @@ TEST(Skinning, ByteIdenticalForEveryThreadCount) {
   const GaussianCloud rest = random_cloud(20000, 3, 13, 0.3f);
   const std::vector<RigidTransform> xf = random_bones(rng);
   SkinWeights w = random_weights(rest.size(), rng);
-  for (std::size_t i = 0; i < rest.size(); i += 53)
-    set_weights(w, i, {kUnbound, kUnbound, kUnbound, kUnbound}, {0, 0, 0, 0});
+  unbind_every(w, 53);
   for (Skinning m : {Skinning::kHard, Skinning::kLinear, Skinning::kDualQuaternion}) {
     GaussianCloud one = rest, two = rest, three = rest;
     ASSERT_TRUE(apply_skinning(one, w, xf, m, 1));
@@ -570,8 +575,7 @@ TEST(Skinning, BlendedGaussianDoesNotDependOnItsNeighbours) {
   const GaussianCloud rest = random_cloud(300, 3, 17, 0.3f);
   const std::vector<RigidTransform> xf = random_bones(rng);
   SkinWeights w = random_weights(rest.size(), rng);
-  for (std::size_t i = 0; i < rest.size(); i += 11)
-    set_weights(w, i, {kUnbound, kUnbound, kUnbound, kUnbound}, {0, 0, 0, 0});
+  unbind_every(w, 11);
   for (Skinning m : {Skinning::kLinear, Skinning::kDualQuaternion}) {
     GaussianCloud all = rest;
     ASSERT_TRUE(apply_skinning(all, w, xf, m, 1));
@@ -595,8 +599,7 @@ TEST(Skinning, IdentityAndUnboundAreBitExact) {
   TestRng rng{41};
   const GaussianCloud rest = random_cloud(4000, 3, 14, 0.3f);
   SkinWeights w = random_weights(rest.size(), rng);
-  for (std::size_t i = 0; i < rest.size(); i += 7)
-    set_weights(w, i, {kUnbound, kUnbound, kUnbound, kUnbound}, {0, 0, 0, 0});
+  unbind_every(w, 7);
   const std::vector<RigidTransform> none(kTreeBones);
   for (Skinning m : {Skinning::kHard, Skinning::kLinear, Skinning::kDualQuaternion}) {
     GaussianCloud c = rest;

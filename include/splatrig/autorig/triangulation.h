@@ -9,9 +9,8 @@
 // can still end on two views that agree on a wrong point, so a consensus checks it: every pair
 // of views gives a two-ray point, and when the views within outlier_px of the best-supported
 // one (three or more) outweigh those within outlier_px of dropping's point, dropping starts
-// again from them. A set of
-// rays worse conditioned than two rays min_ray_angle_deg from parallel or opposite is never
-// fitted (a front and a back view at one height fix no depth).
+// again from them. A set of rays worse conditioned than two rays min_ray_angle_deg from
+// parallel or opposite is never fitted (a front and a back view at one height fix no depth).
 //
 // Left and right: BlazePose labels the person's sides anatomically in front and back views alike,
 // but now and then it takes a back for a front and swaps every pair. Given the body's facing,

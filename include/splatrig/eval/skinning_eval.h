@@ -94,7 +94,8 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
 //   "weight_distance": {"hard", "smooth"}, "poses": [{"k", "name", "near_gaussians",
 //   "covered_px", "hard": {"mean_cm", "near_mean_cm", "max_cm", "gap_percent"}, "lbs", "dqs",
 //   "true_weights_lbs"}]}],
-//  "summary": {"hard"|"lbs"|"dqs"|"true_weights_lbs": {"mean_cm", "near_mean_cm", "gap_percent_max"},
+//  "summary": {"hard"|"lbs"|"dqs"|"true_weights_lbs":
+//                  {"mean_cm", "near_mean_cm", "gap_percent_max"},
 //              "near_ratio_hard_over_lbs", "near_ratio_hard_over_dqs"}}
 std::string skinning_evaluation_to_json(const std::vector<SkinningEvaluation>& evals);
 
