@@ -14,6 +14,14 @@ option(SPLATRIG_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitiz
 option(SPLATRIG_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SPLATRIG_BUILD_BENCH "Build the Google Benchmark suite in bench/" ON)
 option(SPLATRIG_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(SPLATRIG_CCACHE "Compile through ccache when it is installed (rebuilds of a clean clone)" ON)
+
+if(SPLATRIG_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(SPLATRIG_CCACHE_PROGRAM ccache)
+  if(SPLATRIG_CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${SPLATRIG_CCACHE_PROGRAM})
+  endif()
+endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)

@@ -1,6 +1,7 @@
 // splatrig bind AVATAR SKELETON -o RIG_DIR [--bones tree|mediapipe] [--no-align]
 //   [--max-distance M] [--seg-size PX] [--json] [--threads N]
 #include <cmath>
+#include <optional>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -13,6 +14,7 @@
 #include "splatrig/render/renderer.h"
 #include "splatrig/rig/alignment.h"
 #include "splatrig/rig/binding.h"
+#include "splatrig/rig/contact_binding.h"
 #include "splatrig/rig/rig_dir.h"
 #include "splatrig/rig/skeleton.h"
 
@@ -21,7 +23,7 @@ namespace splatrig::cli {
 namespace {
 
 struct BindArgs {
-  std::string avatar, skeleton, output, bones = "tree", weights = "smooth";
+  std::string avatar, skeleton, output, bones = "tree", weights = "smooth", binding = "contact";
   bool no_align = false, json = false;
   float max_distance = 0.25f;
   int seg_size = 512;
@@ -33,7 +35,8 @@ std::string bone_label(const rig::JointPair& b) {
 }
 
 nlohmann::ordered_json report_json(const rig::RigData& r, const std::string& dir,
-                                   const rig::Alignment* al) {
+                                   const rig::Alignment* al,
+                                   const std::optional<rig::ContactBinding>& contact) {
   nlohmann::ordered_json j;
   j["format"] = "splatrig.bind_report/1";
   j["rig"] = dir;
@@ -41,6 +44,8 @@ nlohmann::ordered_json report_json(const rig::RigData& r, const std::string& dir
   j["gaussians"] = r.binding.size();
   j["bones"] = r.binding.bone_count;
   j["unbound"] = r.binding.unbound_count();
+  j["binding"] = contact ? "contact" : "nearest";
+  if (contact) j["contact"] = contact_json(*contact);
   j["aligned"] = al != nullptr;
   if (al) {
     j["alignment_rms_m"] = al->fit.rms;
@@ -58,7 +63,8 @@ nlohmann::ordered_json report_json(const rig::RigData& r, const std::string& dir
   return j;
 }
 
-void print_report(const rig::RigData& r, const rig::Alignment* al) {
+void print_report(const rig::RigData& r, const rig::Alignment* al,
+                  const std::optional<rig::ContactBinding>& contact) {
   if (al)
     std::printf("aligned: scale %.6g, rms landmark residual %.4f m\n", al->fit.transform.scale,
                 al->fit.rms);
@@ -70,11 +76,14 @@ void print_report(const rig::RigData& r, const rig::Alignment* al) {
     std::printf("bone %2zu %-34s %8zu\n", b, bone_label(bones[b]).c_str(), counts[b]);
   std::printf("gaussians %zu, bones %u (%s), unbound %zu\n", r.binding.size(), r.binding.bone_count,
               rig::bone_set_name(r.binding.bone_set), r.binding.unbound_count());
+  if (contact) std::printf("%s\n", contact_summary(*contact).c_str());
 }
 
 int run_bind(const BindArgs& a) {
   Result<rig::BoneSet> set = rig::parse_bone_set(a.bones);
   if (!set) return report(set.status());
+  if (a.binding != "contact" && a.binding != "nearest")
+    return report(usage_error("--binding '" + a.binding + "': expected contact or nearest"));
   if (!(a.max_distance > 0) || !std::isfinite(a.max_distance))
     return report(usage_error("--max-distance must be a finite distance > 0 (metres)"));
 
@@ -97,13 +106,25 @@ int run_bind(const BindArgs& a) {
     if (Status s = apply_similarity(r.avatar, r.alignment, a.threads); !s) return report(s);
   }
 
-  const auto segments = rig::bone_segments(rig::rig_joint_positions(r.skeleton), *set);
-  rig::BindOptions options;
-  options.max_distance_m = a.max_distance;
-  options.thread_count = a.threads;
-  Result<rig::Binding> binding = rig::bind_gaussians(r.avatar.pos, segments, *set, options);
-  if (!binding) return report(binding.status());
-  r.binding = std::move(*binding);
+  std::optional<rig::ContactBinding> contact;
+  if (a.binding == "contact") {
+    rig::ContactBindOptions options;
+    options.max_distance_m = a.max_distance;
+    options.thread_count = a.threads;
+    Result<rig::ContactBinding> cb = rig::bind_contact_aware(r.avatar, r.skeleton, *set, options);
+    if (!cb) return report(cb.status());
+    r.binding = std::move(cb->binding);
+    r.ruled_out = std::move(cb->ruled_out);
+    contact = std::move(*cb);
+  } else {
+    const auto segments = rig::bone_segments(rig::rig_joint_positions(r.skeleton), *set);
+    rig::BindOptions options;
+    options.max_distance_m = a.max_distance;
+    options.thread_count = a.threads;
+    Result<rig::Binding> binding = rig::bind_gaussians(r.avatar.pos, segments, *set, options);
+    if (!binding) return report(binding.status());
+    r.binding = std::move(*binding);
+  }
   if (Status s = add_skin_weights(r, a.weights, a.threads); !s) return report(s);
 
   // The segmentation picture: each bone's Gaussians in its colour, unbound ones grey.
@@ -123,9 +144,9 @@ int run_bind(const BindArgs& a) {
   if (Status s = write_rig_dir_all_or_nothing(r, a.output, *images); !s) return report(s);
   if (a.json)
     std::printf("%s\n",
-                report_json(r, a.output, a.no_align ? nullptr : &alignment).dump(2).c_str());
+                report_json(r, a.output, a.no_align ? nullptr : &alignment, contact).dump(2).c_str());
   else
-    print_report(r, a.no_align ? nullptr : &alignment);
+    print_report(r, a.no_align ? nullptr : &alignment, contact);
   std::fprintf(stderr,
                "splatrig: bound %zu Gaussians to %u bones (%zu unbound), wrote rig %s "
                "(with segmentation.png)\n",
@@ -157,6 +178,11 @@ void add_bind_command(CLI::App& app, Action& run) {
   sub->add_option("--bones", args->bones,
                   "Bone set: tree (34 joint-tree edges with a spine, default) or mediapipe (its "
                   "35 connections)")
+      ->capture_default_str();
+  sub->add_option("--binding", args->binding,
+                  "Which bone each Gaussian follows: contact (default: the body part whose "
+                  "surface it lies on, so arms resting on the torso, thighs together or a hand on "
+                  "the thigh stay apart when posed) or nearest (the nearest bone segment only)")
       ->capture_default_str();
   sub->add_option("--weights", args->weights,
                   "Skin weights: smooth (default: blended across joints, weights.bin and "

@@ -25,6 +25,7 @@ struct EvalArgs {
   bool json = false;
   std::vector<std::string> skinning;  // GT avatar folders
   std::string pictures;               // folder for the GT | hard | LBS | DQS pictures
+  std::string binding = "contact";    // contact | nearest
   int threads = 0;
 };
 
@@ -96,6 +97,9 @@ int run_skinning_eval(const EvalArgs& a) {
         "eval: --skinning takes ground-truth avatar folders only, not RIG_DIR or --gt"));
   eval::SkinningEvalOptions o;
   o.weights.thread_count = a.threads;
+  if (a.binding != "contact" && a.binding != "nearest")
+    return report(usage_error("--binding '" + a.binding + "': expected contact or nearest"));
+  o.contact_aware = a.binding == "contact";
   o.pictures = !a.pictures.empty();
   if (o.pictures) {
     std::error_code ec;
@@ -191,6 +195,10 @@ void add_eval_command(CLI::App& app, Action& run) {
   sub->add_option("--gt", args->gt,
                   "Ground-truth joints in the input avatar's frame: gt.json ({\"joints\": "
                   "{\"11\": {\"position\": [x,y,z]}, ...}}) or splatrig.skeleton/1 JSON");
+  sub->add_option("--binding", args->binding,
+                  "With --skinning: contact (contact-aware binding, as bind and rig make it) or "
+                  "nearest (nearest bone only, for comparison)")
+      ->capture_default_str();
   sub->add_option("--skinning", args->skinning,
                   "Ground-truth avatar folders to evaluate skinning on (instead of RIG_DIR)")
       ->expected(1, -1);

@@ -26,7 +26,7 @@ namespace fs = std::filesystem;
 
 struct RigArgs {
   std::string avatar, output, method = "multiview", model = "heavy", up, front, bones = "tree",
-                          model_dir, weights = "smooth";
+                          model_dir, weights = "smooth", binding = "contact";
   int views = 8, view_size = 512, threads = 0;
   double pitch = 10, depth_factor = 0.1;
   bool no_center = false, json = false;
@@ -71,6 +71,7 @@ void print_summary(const autorig::AutoRigResult& r, const std::string& out) {
               "centring %.1f ms, transform %.1f ms, binding %.1f ms, total %.1f ms\n",
               t.axes_ms, t.load_models_ms, t.render_ms, t.detect_ms, t.triangulate_ms, t.center_ms, t.transform_ms,
               t.bind_ms, t.total_ms);
+  if (r.contact) std::printf("%s\n", contact_summary(*r.contact).c_str());
   std::printf("gaussians %zu, unbound %zu; wrote %s (report in %s/report/report.html)\n",
               r.rig.binding.size(), r.rig.binding.unbound_count(), out.c_str(), out.c_str());
 }
@@ -109,6 +110,9 @@ int run_rig(const RigArgs& a) {
   if (Status s = o.validate(); !s) return report(s);
   if (a.weights != "smooth" && a.weights != "hard")
     return report(usage_error("--weights '" + a.weights + "': expected smooth or hard"));
+  if (a.binding != "contact" && a.binding != "nearest")
+    return report(usage_error("--binding '" + a.binding + "': expected contact or nearest"));
+  o.contact_binding = a.binding == "contact";
   if (Status s = check_rig_output(a.output); !s) return report(s);
 
   Result<GaussianCloud> cloud = load_avatar(a.avatar);
@@ -203,6 +207,10 @@ void add_rig_command(CLI::App& app, Action& run) {
       ->capture_default_str();
   sub->add_flag("--no-center", args->no_center,
                 "Multiview: keep the triangulated limb joints (no centring in the limb)");
+  sub->add_option("--binding", args->binding,
+                  "Which bone each Gaussian follows: contact (default: the body part whose "
+                  "surface it lies on, right where parts touch) or nearest (nearest bone only)")
+      ->capture_default_str();
   sub->add_option("--weights", args->weights,
                   "Skin weights: smooth (default; weights.bin + weights_<joint>.png) or hard")
       ->capture_default_str();

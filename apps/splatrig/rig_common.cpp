@@ -71,7 +71,8 @@ Status add_skin_weights(rig::RigData& rig, const std::string& weights_option, in
     return usage_error("--weights '" + weights_option + "': expected smooth or hard");
   rig::SmoothWeightOptions o;
   o.thread_count = threads;
-  Result<rig::SkinWeights> w = rig::smooth_weights(rig.avatar.pos, rig.binding, rig.skeleton, o);
+  Result<rig::SkinWeights> w =
+      rig::smooth_weights(rig.avatar.pos, rig.binding, rig.skeleton, o, rig.ruled_out);
   if (!w) return w.status();
   rig.weights = std::move(*w);
   return Status::ok();
@@ -129,6 +130,30 @@ io::Image side_by_side(const io::Image& video, const io::Image& avatar, int h) {
       std::copy(avatar.row(y), avatar.row(y) + avatar.width * 3, out.row(y) + vw * 3);
   }
   return out;
+}
+
+std::string contact_summary(const rig::ContactBinding& c) {
+  if (!c.normals_used) {
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "binding: nearest bone (only %.1f %% of the Gaussians are flat: no usable "
+                  "normals for contact-aware binding)",
+                  100.0 * c.flat_fraction);
+    return line;
+  }
+  char line[300];
+  std::snprintf(line, sizeof line,
+                "binding: contact-aware, %zu Gaussians moved to another body part than the "
+                "nearest bone's (%zu by the part surfaces, %zu by surface patches; %.0f + %.0f ms)",
+                c.changed, c.by_model, c.by_patch, c.model_ms, c.patch_ms);
+  return line;
+}
+
+nlohmann::ordered_json contact_json(const rig::ContactBinding& c) {
+  return {{"changed", c.changed},       {"by_model", c.by_model},
+          {"by_patch", c.by_patch},     {"normals_used", c.normals_used},
+          {"flat_fraction", c.flat_fraction}, {"model_ms", c.model_ms},
+          {"patch_ms", c.patch_ms}};
 }
 
 Status write_text_file(const std::string& path, const std::string& text) {

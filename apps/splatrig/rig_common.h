@@ -2,6 +2,7 @@
 // framed on the rest avatar, rotation commands from the command line, all-or-nothing outputs.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "splatrig/io/image.h"
 #include "splatrig/render/camera.h"
 #include "splatrig/rig/pose.h"
+#include "splatrig/rig/contact_binding.h"
 #include "splatrig/rig/rig_dir.h"
 #include "splatrig/rig/skinning.h"
 
@@ -85,6 +87,11 @@ Status check_rig_output(const std::string& dir_text);
 // `video` (any channels, scaled to height h) on the left, `avatar` (RGB, at most h rows) on the
 // right: transfer's source frame next to the avatar, pose's hard binding next to skinning.
 io::Image side_by_side(const io::Image& video, const io::Image& avatar, int h);
+
+// The contact-aware binding's figures for reports: one line, and a JSON object {"changed",
+// "by_model", "by_patch", "normals_used", "flat_fraction", "model_ms", "patch_ms"}.
+std::string contact_summary(const rig::ContactBinding& contact);
+nlohmann::ordered_json contact_json(const rig::ContactBinding& contact);
 
 // Writes text to path atomically; kWriteFailed naming path.
 Status write_text_file(const std::string& path, const std::string& text);

@@ -9,6 +9,7 @@
 #include "splatrig/render/camera.h"
 #include "splatrig/render/renderer.h"
 #include "splatrig/rig/binding.h"
+#include "splatrig/rig/contact_binding.h"
 #include "splatrig/rig/skinning.h"
 
 namespace splatrig::eval {
@@ -240,14 +241,27 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
   out.avatar = avatar.folder;
   out.gaussians = avatar.cloud.size();
   const auto rest = rig::rig_joint_positions(avatar.skeleton);
-  rig::BindOptions bo;
-  bo.thread_count = threads;
-  Result<rig::Binding> hard = rig::bind_gaussians(
-      avatar.cloud.pos, rig::bone_segments(rest, rig::kDefaultBoneSet), rig::kDefaultBoneSet, bo);
-  if (!hard) return hard.status();
+  rig::ContactBinding bound;
+  if (options.contact_aware) {
+    rig::ContactBindOptions bo = options.binding;
+    bo.thread_count = threads;
+    Result<rig::ContactBinding> r =
+        rig::bind_contact_aware(avatar.cloud, avatar.skeleton, rig::kDefaultBoneSet, bo);
+    if (!r) return r.status();
+    bound = std::move(*r);
+  } else {
+    rig::BindOptions bo;
+    bo.thread_count = threads;
+    Result<rig::Binding> r = rig::bind_gaussians(
+        avatar.cloud.pos, rig::bone_segments(rest, rig::kDefaultBoneSet), rig::kDefaultBoneSet, bo);
+    if (!r) return r.status();
+    bound.binding = std::move(*r);
+  }
+  const rig::Binding* hard = &bound.binding;
   out.unbound = hard->unbound_count();
-  Result<rig::SkinWeights> smooth =
-      rig::smooth_weights(avatar.cloud.pos, *hard, avatar.skeleton, options.weights);
+  out.changed = bound.changed;
+  Result<rig::SkinWeights> smooth = rig::smooth_weights(avatar.cloud.pos, *hard, avatar.skeleton,
+                                                        options.weights, bound.ruled_out);
   if (!smooth) return smooth.status();
   const rig::SkinWeights hard_weights = rig::SkinWeights::from_hard(*hard);
   out.weight_distance_hard = weight_distance(avatar, hard_weights);

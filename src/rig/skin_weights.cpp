@@ -8,6 +8,8 @@
 
 #include "splatrig/core/parallel_for.h"
 #include "splatrig/core/sh.h"
+#include "splatrig/rig/body_regions.h"
+#include "splatrig/rig/contact_binding.h"
 
 namespace splatrig::rig {
 
@@ -58,6 +60,7 @@ struct Model {
   std::vector<std::array<EndGroups, 2>> groups;
   std::vector<float> thickness;              // [bone_count]
   std::vector<float> length;                 // [bone_count]
+  std::vector<std::uint8_t> region_bit;        // [bone_count] region_bit(body_region_of_bone)
   float blend_factor = 1.0f;
 };
 
@@ -105,6 +108,7 @@ Model build_model(const Skeleton& skeleton, BoneSet set) {
       m.end[k][e] = {j.x(), j.y(), j.z(), u.x(), u.y(), u.z()};
     }
     carrier[k] = bone_carrier(bones[k]);
+    m.region_bit.push_back(rig::region_bit(body_region_of_bone(bones[k])));
   }
   for (std::size_t k = 0; k < bones.size(); ++k) {
     for (int e = 0; e < 2; ++e) {
@@ -147,7 +151,7 @@ struct Entry {
   float weight;
 };
 
-void weigh_one(const Model& m, std::uint16_t b, float x, float y, float z,
+void weigh_one(const Model& m, std::uint16_t b, float x, float y, float z, std::uint8_t ruled_out,
                std::array<std::uint16_t, 4>& out_bone, std::array<float, 4>& out_weight) {
   std::array<Entry, 1 + 2 * kMaxGroupsPerEnd> entry{};
   int n = 1;
@@ -173,6 +177,7 @@ void weigh_one(const Model& m, std::uint16_t b, float x, float y, float z,
         }
       }
       rep[g] = group.bone[best];
+      if (ruled_out & m.region_bit[rep[g]]) continue;  // a part this Gaussian merely touches
       const BoneEnd& other = m.end[rep[g]][group.end[best]];
       const float s_n = px * other.ux + py * other.uy + pz * other.uz;
       const float ex = own.ux - other.ux, ey = own.uy - other.uy, ez = own.uz - other.uz;
@@ -262,9 +267,13 @@ Result<std::vector<float>> bone_thickness(std::span<const float> pos, const Bind
 }
 
 Result<SkinWeights> smooth_weights(std::span<const float> pos, const Binding& hard,
-                                   const Skeleton& skeleton, const SmoothWeightOptions& options) {
+                                   const Skeleton& skeleton, const SmoothWeightOptions& options,
+                                   std::span<const std::uint8_t> ruled_out) {
   if (Status s = check_inputs(pos, hard, skeleton); !s) return s;
   if (Status s = check_options(options); !s) return s;
+  if (!ruled_out.empty() && ruled_out.size() != hard.size())
+    return usage_error("skin weights: the ruled-out mask has " + std::to_string(ruled_out.size()) +
+                       " entries, the binding " + std::to_string(hard.size()) + " Gaussians");
   Model m = build_model(skeleton, hard.bone_set);
   m.thickness = thickness_of(pos, hard, m, options.min_thickness_m, options.thread_count);
   m.blend_factor = options.blend_factor;
@@ -283,7 +292,14 @@ Result<SkinWeights> smooth_weights(std::span<const float> pos, const Binding& ha
             w.weight[i] = {0.0f, 0.0f, 0.0f, 0.0f};
             continue;
           }
-          weigh_one(m, b, pos[i * 3], pos[i * 3 + 1], pos[i * 3 + 2], w.bone[i], w.weight[i]);
+          const std::uint8_t ruled = ruled_out.empty() ? std::uint8_t{0} : ruled_out[i];
+          if (ruled & kRigidBit) {  // attached: the bound bone alone
+            w.bone[i] = {b, b, b, b};
+            w.weight[i] = {1.0f, 0.0f, 0.0f, 0.0f};
+            continue;
+          }
+          weigh_one(m, b, pos[i * 3], pos[i * 3 + 1], pos[i * 3 + 2], ruled, w.bone[i],
+                    w.weight[i]);
         }
       });
   return w;

@@ -31,7 +31,9 @@ TEST(EvalSkinningCli, PrintsTheTableAndWritesPictures) {
 TEST(EvalSkinningCli, JsonOnStdout) {
   testing::TempDir dir;
   eval::synthetic_gt::write_folder(dir.path(), 2000);
-  const testing::CliRun r = run_cli({"eval", "--skinning", dir.path().string(), "--json"});
+  // The synthetic GT's weights are nearest-bone binding's: with that binding LBS is exact.
+  const testing::CliRun r =
+      run_cli({"eval", "--skinning", dir.path().string(), "--json", "--binding", "nearest"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["format"], "splatrig.skinning_eval/1");

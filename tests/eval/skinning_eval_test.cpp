@@ -23,6 +23,7 @@ TEST(SkinningEval, OurOwnRigReproducesASyntheticGroundTruth) {
   SkinningEvalOptions o;
   o.render_size = 128;
   o.pictures = true;
+  o.contact_aware = false;  // the synthetic GT's weights are nearest-bone binding's
   Result<SkinningEvaluation> e = evaluate_skinning(*a, o);
   ASSERT_TRUE(e.is_ok()) << e.status().to_string();
   // The GT weights are ours per carrier joint, so the weight distance is 0 for smooth weights.

@@ -32,6 +32,7 @@
 #include "splatrig/core/gaussian_cloud.h"
 #include "splatrig/core/status.h"
 #include "splatrig/pose/model_files.h"
+#include "splatrig/rig/contact_binding.h"
 #include "splatrig/rig/rig_dir.h"
 #include "splatrig/rig/skeleton.h"
 
@@ -54,6 +55,8 @@ struct AutoRigOptions {
   double paper_depth_factor = 0.1;  // paper mode: MediaPipe z multiplied by this, [0, 1] (*)
   bool center_joints = true;        // multiview: joint_centering.h
   rig::BoneSet bones = rig::kDefaultBoneSet;
+  // Contact-aware binding (rig/contact_binding.h), or nearest-bone binding only (false).
+  bool contact_binding = true;
   ViewOptions view;
   int threads = 0;  // <= 0: all cores
   // Optional: called as work advances (stage name, done, total).
@@ -81,6 +84,8 @@ struct AutoRigResult {
   std::array<Eigen::Vector3d, 33> centering_shift{};
   std::optional<RenderedView> paper_view;  // rig frame camera
   rig::RigData rig;  // avatar and skeleton in the rig frame; alignment = file → rig
+  // The contact-aware binding's figures (binding and ruled_out moved into rig), when used.
+  std::optional<rig::ContactBinding> contact;
   AutoRigTimings timings;
 };
 

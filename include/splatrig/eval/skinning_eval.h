@@ -29,6 +29,7 @@
 #include "splatrig/core/status.h"
 #include "splatrig/eval/gt_avatar.h"
 #include "splatrig/io/image.h"
+#include "splatrig/rig/contact_binding.h"
 #include "splatrig/rig/pose.h"
 #include "splatrig/rig/skin_weights.h"
 
@@ -36,6 +37,10 @@ namespace splatrig::eval {
 
 struct SkinningEvalOptions {
   rig::SmoothWeightOptions weights;  // thread_count is taken from here too
+  // Contact-aware binding (rig/contact_binding.h, the default of `bind` and `rig`), or plain
+  // nearest-bone binding (false).
+  bool contact_aware = true;
+  rig::ContactBindOptions binding;
   double near_joint_m = 0.10;        // > 0
   int render_size = 512;             // gap renders, pixels per side, 16..4096
   float covered_alpha = 0.5f;        // a pixel is covered at alpha >= this, (0, 1)
@@ -70,6 +75,7 @@ struct PoseEvaluation {
 struct SkinningEvaluation {
   std::string avatar;  // the folder
   std::size_t gaussians = 0, unbound = 0;
+  std::size_t changed = 0;  // Gaussians that contact-aware binding gave another body part
   double weight_distance_hard = 0, weight_distance_smooth = 0;
   std::vector<PoseEvaluation> poses;
 };

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "splatrig/core/gaussian_cloud.h"
 #include "splatrig/core/status.h"
@@ -31,6 +32,10 @@ struct RigData {
   Similarity alignment;  // the transform that was applied to the original avatar (record only)
   // Smooth skin weights (same Gaussians, same bone set), or empty: the hard binding only.
   std::optional<SkinWeights> weights;
+  // Not written: per Gaussian the body parts contact-aware binding ruled out and the rigid bit
+  // of attachments (contact_binding.h), which smooth_weights() needs; empty after a plain
+  // nearest-bone binding or when read back.
+  std::vector<std::uint8_t> ruled_out;
 };
 
 // Writes the four files into dir (created if missing; existing files replaced). Each file is

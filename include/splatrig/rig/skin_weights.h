@@ -84,10 +84,14 @@ struct SmoothWeightOptions {
 //   pos       [N, 3] rig-frame positions, the ones `hard` was bound from.
 //   hard      hard.size() == N; must validate().
 //   skeleton  the rest skeleton the binding was made with (rig_joint_positions() of it).
+//   ruled_out optional, [N]: per Gaussian the body parts it must not follow (contact_binding.h:
+//             part_bit() bits; it does not blend into a bone of those parts at a joint) and
+//             kRigidBit (attached: weight 1 on its bound bone, no blending).
 // usage_error when pos is not [N, 3], the sizes disagree, the binding is invalid, a position is
 // not finite, or an option is out of range.
 Result<SkinWeights> smooth_weights(std::span<const float> pos, const Binding& hard,
-                                   const Skeleton& skeleton, const SmoothWeightOptions& options = {});
+                                   const Skeleton& skeleton, const SmoothWeightOptions& options = {},
+                                   std::span<const std::uint8_t> ruled_out = {});
 
 // Bone thickness r per bone ([bone_count]): median segment distance of its hard-bound Gaussians,
 // at least min_thickness_m. Exposed for tests and the CLI's report. Same argument checks.

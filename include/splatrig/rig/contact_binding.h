@@ -1,0 +1,86 @@
+// splatrig/rig/contact_binding.h — binding that stays right where body parts touch.
+//
+// Nearest-bone binding (binding.h) measures a Gaussian's distance to each bone's line segment.
+// A wide torso is not a line: with the arms hanging against it, its flanks are nearer to the
+// upper arms' bones than to the spine, and go up with the arms; thighs together trade inner-thigh
+// skin; a hand resting on the thigh takes the thigh's side with it. The Gaussians themselves say
+// which surface they lie on:
+//   1. Part model: every bone gets a cross-section radius field (part_model.h) fitted from the
+//      cloud; each Gaussian's cost for a bone is its distance to that modelled surface plus a
+//      term for a normal (its thinnest axis) across it. For two rival body parts (body_regions.h:
+//      torso, arms, legs) a Gaussian that one part explains better than the other by more than
+//      margin_m rules the other out, except within junction_m of the joint where a limb meets
+//      the torso (there the joint decides, as before). The models are refitted from the parts
+//      found, `iterations` times.
+//   2. Surface patches (surface_graph.h): flat Gaussians joined to neighbours in their tangent
+//      plane with agreeing normals, cut where the limbs meet the torso. Two touching parts share
+//      few joins. In a patch of at least kMinPatch Gaussians where one part holds at least
+//      patch_share, the Gaussians of its rival parts go to it.
+//   3. Each Gaussian is bound to its nearest bone among the parts not ruled out; `ruled_out`
+//      keeps, per Gaussian, the parts it must not follow, so that smooth weights do not blend
+//      into them at a joint (skin_weights.h).
+// Attachments (attachment.h) bind chosen Gaussians rigidly to a joint on top of this.
+// A cloud with too few flat Gaussians (min_flat_fraction; e.g. all isotropic) has no normals to
+// use: nearest-bone binding is returned and normals_used says so.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "splatrig/core/gaussian_cloud.h"
+#include "splatrig/core/status.h"
+#include "splatrig/rig/binding.h"
+#include "splatrig/rig/body_regions.h"
+#include "splatrig/rig/skeleton.h"
+
+namespace splatrig::rig {
+
+// Bit 7 of a ruled_out mask: the Gaussian is attached rigidly (no blending at all).
+inline constexpr std::uint8_t kRigidBit = 0x80;
+
+struct ContactBindOptions {
+  float max_distance_m = 0.25f;  // > 0: farther from every bone stays unbound (binding.h)
+  // Lengths below are for a person of 1.75 m; they scale with the skeleton's height.
+  float margin_m = 0.01f;
+  float junction_m = 0.08f;
+  float normal_weight_m = 0.02f;
+  int iterations = 3;        // 1..8 part-model fits
+  bool patches = true;       // step 2
+  float patch_share = 0.8f;  // (0.5, 1]
+  float min_flat_fraction = 0.2f;
+  std::size_t max_fit_samples = 250000;  // the models are fitted from at most this many
+  int thread_count = 0;
+};
+
+inline constexpr std::size_t kMinPatch = 50;
+
+struct ContactBinding {
+  Binding binding;
+  // [N] bit region_bit(p): part p was ruled out for this Gaussian; kRigidBit: attached rigidly.
+  std::vector<std::uint8_t> ruled_out;
+  std::size_t changed = 0;   // bound to another body part than nearest-bone binding would
+  std::size_t by_model = 0;  // ... of which by the part model (step 1)
+  std::size_t by_patch = 0;  // ... moved by a surface patch's vote (step 2)
+  bool normals_used = true;
+  double flat_fraction = 0;  // Gaussians with a usable normal
+  double scale = 1;          // the skeleton's height / 1.75 m
+  double model_ms = 0, patch_ms = 0;
+};
+
+// Thinnest axis of every Gaussian ([N, 3], unit) and whether it is usable ([N]: the smallest
+// scale at most 0.4 of the middle one, a finite unit quaternion).
+void gaussian_normals(const GaussianCloud& cloud, std::vector<float>& normal,
+                      std::vector<std::uint8_t>& flat);
+
+// The skeleton's height (head to feet along +y, from the nose, eyes and heels/foot indices),
+// metres; 1.75 when it cannot be told.
+double skeleton_height(const Skeleton& skeleton);
+
+// Contact-aware binding of a cloud in the skeleton's (rig) frame. usage_error on bad options or
+// inputs (as bind_gaussians); deterministic and byte-identical for every thread count.
+Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skeleton& skeleton,
+                                          BoneSet set, const ContactBindOptions& options = {});
+
+}  // namespace splatrig::rig

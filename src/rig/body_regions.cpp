@@ -1,0 +1,62 @@
+// Body parts of the joint tree and of the bone sets.
+#include "splatrig/rig/body_regions.h"
+
+namespace splatrig::rig {
+
+const char* body_region_name(BodyRegion part) {
+  static constexpr const char* kNames[kBodyRegionCount] = {"torso",     "head",     "left_arm",
+                                                           "right_arm", "left_leg", "right_leg"};
+  const auto i = static_cast<unsigned>(part);
+  return i < kBodyRegionCount ? kNames[i] : "?";
+}
+
+BodyRegion body_region_of_joint(int joint) {
+  if (joint < 0 || joint >= kRigJointCount) return BodyRegion::kTorso;
+  const JointTree& tree = joint_tree();
+  for (int j = joint; j >= 0; j = tree.parent[static_cast<std::size_t>(j)]) {
+    switch (j) {
+      case 0:
+        return BodyRegion::kHead;
+      case 11:
+        return BodyRegion::kLeftArm;
+      case 12:
+        return BodyRegion::kRightArm;
+      case 23:
+        return BodyRegion::kLeftLeg;
+      case 24:
+        return BodyRegion::kRightLeg;
+      default:
+        break;
+    }
+  }
+  return BodyRegion::kTorso;
+}
+
+BodyRegion body_region_of_bone(const JointPair& bone) {
+  if ((bone.a == 0 && bone.b == kNeck) || (bone.a == kNeck && bone.b == 0))
+    return BodyRegion::kHead;
+  return body_region_of_joint(bone_carrier(bone));
+}
+
+int attachment_joint(BodyRegion part) {
+  switch (part) {
+    case BodyRegion::kHead:
+      return kNeck;
+    case BodyRegion::kLeftArm:
+      return 11;
+    case BodyRegion::kRightArm:
+      return 12;
+    case BodyRegion::kLeftLeg:
+      return 23;
+    case BodyRegion::kRightLeg:
+      return 24;
+    default:
+      return -1;
+  }
+}
+
+bool are_rivals(BodyRegion a, BodyRegion b) {
+  return a != b && a != BodyRegion::kHead && b != BodyRegion::kHead;
+}
+
+}  // namespace splatrig::rig

@@ -1,0 +1,351 @@
+// Contact-aware binding: part models, rival parts ruled out, surface-patch votes
+// (contact_binding.h).
+#include "splatrig/rig/contact_binding.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "part_model.h"
+#include "splatrig/core/parallel_for.h"
+#include "splatrig/rig/skin_weights.h"
+#include "surface_graph.h"
+
+namespace splatrig::rig {
+
+namespace {
+
+using detail::PartModel;
+constexpr std::size_t kMinPerThread = 8192;
+constexpr std::uint8_t kNoPart = 0xFF;
+constexpr float kCostReach = 0.25f;  // a part counts for a Gaussian within this of its bones
+constexpr float kFlatRatioLog = -0.916290732f;  // log(0.4)
+constexpr float kCutDiskThickness = 1.6f;       // cut disk radius, in root-bone thicknesses
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Status check_options(const ContactBindOptions& o) {
+  const auto positive = [](float v) { return std::isfinite(v) && v > 0.0f; };
+  if (!positive(o.max_distance_m))
+    return usage_error("contact binding: max distance must be a finite number > 0");
+  if (!positive(o.margin_m) || !positive(o.junction_m) || !(o.normal_weight_m >= 0.0f) ||
+      !std::isfinite(o.normal_weight_m))
+    return usage_error("contact binding: margin and junction must be > 0, the normal weight >= 0");
+  if (o.iterations < 1 || o.iterations > 8)
+    return usage_error("contact binding: iterations must be 1..8");
+  if (!(o.patch_share > 0.5f && o.patch_share <= 1.0f))
+    return usage_error("contact binding: patch share must be in (0.5, 1]");
+  if (!(o.min_flat_fraction >= 0.0f && o.min_flat_fraction <= 1.0f))
+    return usage_error("contact binding: minimum flat fraction must be in [0, 1]");
+  if (o.max_fit_samples < 1000)
+    return usage_error("contact binding: at least 1000 fitting samples");
+  return Status::ok();
+}
+
+// Everything one Gaussian's decision needs.
+struct Decider {
+  const PartModel& model;
+  std::span<const float> pos, normal;
+  std::span<const std::uint8_t> flat;
+  std::array<Eigen::Vector3d, kRigJointCount> rest;
+  float cost_reach = kCostReach, margin = 0.01f, junction = 0.08f;
+
+  // The part-model decision for Gaussian i, nearest bone `nearest`: writes the bone and the
+  // ruled-out mask.
+  void decide(std::size_t i, std::uint16_t nearest, std::uint16_t& bone,
+              std::uint8_t& ruled) const {
+    bone = nearest;
+    ruled = 0;
+    if (nearest == kUnbound) return;
+    const float* p = &pos[3 * i];
+    const float* n = flat[i] ? &normal[3 * i] : nullptr;
+    const std::size_t bones = model.frame.size();
+    std::array<float, kBodyRegionCount> cost;
+    cost.fill(std::numeric_limits<float>::infinity());
+    const float reach2 = cost_reach * cost_reach;
+    for (std::size_t k = 0; k < bones; ++k) {
+      const detail::BoneFrame& f = model.frame[k];
+      if (detail::segment_distance_squared(f, p) >= reach2) continue;
+      float& c = cost[static_cast<std::size_t>(f.part)];
+      c = std::min(c, model.surface_cost(static_cast<int>(k), p, n));
+    }
+    static constexpr BodyRegion kRivals[] = {BodyRegion::kTorso, BodyRegion::kLeftArm,
+                                             BodyRegion::kRightArm, BodyRegion::kLeftLeg,
+                                             BodyRegion::kRightLeg};
+    for (std::size_t x = 0; x < std::size(kRivals); ++x)
+      for (std::size_t y = x + 1; y < std::size(kRivals); ++y) {
+        const BodyRegion a = kRivals[x], b = kRivals[y];
+        const float ca = cost[static_cast<std::size_t>(a)], cb = cost[static_cast<std::size_t>(b)];
+        if (!std::isfinite(ca) || !std::isfinite(cb)) continue;
+        if (a == BodyRegion::kTorso) {  // where the limb meets the torso, the joint decides
+          const Eigen::Vector3d& j = rest[static_cast<std::size_t>(attachment_joint(b))];
+          const double dx = p[0] - j.x(), dy = p[1] - j.y(), dz = p[2] - j.z();
+          if (dx * dx + dy * dy + dz * dz <= static_cast<double>(junction) * junction) continue;
+        }
+        if (cb - ca > margin) ruled |= region_bit(b);
+        if (ca - cb > margin) ruled |= region_bit(a);
+      }
+    if (ruled == 0) return;
+    float best = std::numeric_limits<float>::infinity();
+    int best_k = -1;
+    for (std::size_t k = 0; k < bones; ++k) {
+      if (ruled & region_bit(model.frame[k].part)) continue;
+      const float d2 = detail::segment_distance_squared(model.frame[k], p);
+      if (d2 < best) {
+        best = d2;
+        best_k = static_cast<int>(k);
+      }
+    }
+    if (best_k < 0) {  // every part ruled out: keep the nearest bone
+      ruled = 0;
+      return;
+    }
+    bone = static_cast<std::uint16_t>(best_k);
+  }
+
+  // Nearest bone of one part (kUnbound if the part has none).
+  std::uint16_t nearest_of_part(std::size_t i, BodyRegion part) const {
+    const float* p = &pos[3 * i];
+    float best = std::numeric_limits<float>::infinity();
+    std::uint16_t best_k = kUnbound;
+    for (std::size_t k = 0; k < model.frame.size(); ++k) {
+      if (model.frame[k].part != part) continue;
+      const float d2 = detail::segment_distance_squared(model.frame[k], p);
+      if (d2 < best) {
+        best = d2;
+        best_k = static_cast<std::uint16_t>(k);
+      }
+    }
+    return best_k;
+  }
+};
+
+// Cut disks where each limb meets the torso: at the attachment joint, across the limb's root
+// bone, its radius a multiple of that bone's thickness.
+std::vector<detail::CutDisk> cut_disks(const PartModel& model, BoneSet set,
+                                       const std::array<Eigen::Vector3d, kRigJointCount>& rest,
+                                       const std::vector<float>& thickness) {
+  std::vector<detail::CutDisk> cuts;
+  const std::span<const JointPair> bones = bones_of(set);
+  for (const int j : {11, 12, 23, 24}) {
+    const int child = j + 2;  // 13, 14, 25, 26
+    for (std::size_t k = 0; k < bones.size(); ++k) {
+      const JointPair& b = bones[k];
+      if (!((b.a == j && b.b == child) || (b.a == child && b.b == j))) continue;
+      const Eigen::Vector3d d =
+          rest[static_cast<std::size_t>(child)] - rest[static_cast<std::size_t>(j)];
+      if (d.norm() <= 0) continue;
+      detail::CutDisk c;
+      const Eigen::Vector3d u = d.normalized();
+      for (int a = 0; a < 3; ++a) {
+        c.centre[static_cast<std::size_t>(a)] =
+            static_cast<float>(rest[static_cast<std::size_t>(j)][a]);
+        c.normal[static_cast<std::size_t>(a)] = static_cast<float>(u[a]);
+      }
+      c.radius = kCutDiskThickness * thickness[k];
+      cuts.push_back(c);
+    }
+  }
+  (void)model;
+  return cuts;
+}
+
+}  // namespace
+
+void gaussian_normals(const GaussianCloud& cloud, std::vector<float>& normal,
+                      std::vector<std::uint8_t>& flat) {
+  const std::size_t n = cloud.size();
+  normal.assign(3 * n, 0.0f);
+  flat.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* q = &cloud.quat_wxyz[4 * i];
+    const float* s = &cloud.log_scale[3 * i];
+    const float qn = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (!(qn > 0.0f) || !std::isfinite(qn) || !std::isfinite(s[0]) || !std::isfinite(s[1]) ||
+        !std::isfinite(s[2]))
+      continue;
+    const float w = q[0] / qn, x = q[1] / qn, y = q[2] / qn, z = q[3] / qn;
+    int thin = 0;
+    if (s[1] < s[thin]) thin = 1;
+    if (s[2] < s[thin]) thin = 2;
+    const float mid = std::min(s[(thin + 1) % 3], s[(thin + 2) % 3]);
+    // Column `thin` of the rotation matrix.
+    float c[3];
+    if (thin == 0) {
+      c[0] = 1 - 2 * (y * y + z * z);
+      c[1] = 2 * (x * y + z * w);
+      c[2] = 2 * (x * z - y * w);
+    } else if (thin == 1) {
+      c[0] = 2 * (x * y - z * w);
+      c[1] = 1 - 2 * (x * x + z * z);
+      c[2] = 2 * (y * z + x * w);
+    } else {
+      c[0] = 2 * (x * z + y * w);
+      c[1] = 2 * (y * z - x * w);
+      c[2] = 1 - 2 * (x * x + y * y);
+    }
+    for (int a = 0; a < 3; ++a) normal[3 * i + static_cast<std::size_t>(a)] = c[a];
+    flat[i] = s[thin] - mid < kFlatRatioLog ? 1 : 0;
+  }
+}
+
+double skeleton_height(const Skeleton& skeleton) {
+  Eigen::Vector3d up = skeleton.up;
+  if (!(up.norm() > 0) || !up.allFinite()) return 1.75;
+  up.normalize();
+  double eyes = -1e300, feet = 1e300;
+  for (const int j : {1, 2, 3, 4, 5, 6})
+    eyes = std::max(eyes, skeleton.position[static_cast<std::size_t>(j)].dot(up));
+  for (const int j : {27, 28, 29, 30, 31, 32})
+    feet = std::min(feet, skeleton.position[static_cast<std::size_t>(j)].dot(up));
+  const double h = (eyes - feet) / 0.93;  // the eyes sit at about 93 % of a person's height
+  return std::isfinite(h) && h > 0.05 ? h : 1.75;
+}
+
+Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skeleton& skeleton,
+                                          BoneSet set, const ContactBindOptions& o) {
+  if (Status s = check_options(o); !s) return s;
+  if (Status s = cloud.validate(); !s) return usage_error(s.message());
+  if (Status s = skeleton.validate(); !s) return usage_error(s.message());
+  const std::size_t n = cloud.size();
+  const auto rest = rig_joint_positions(skeleton);
+  BindOptions bo;
+  bo.max_distance_m = o.max_distance_m;
+  bo.thread_count = o.thread_count;
+  Result<Binding> nearest = bind_gaussians(cloud.pos, bone_segments(rest, set), set, bo);
+  if (!nearest) return nearest.status();
+  ContactBinding out;
+  out.binding = *nearest;
+  out.ruled_out.assign(n, 0);
+  if (n == 0) return out;
+
+  std::vector<float> normal;
+  std::vector<std::uint8_t> flat;
+  gaussian_normals(cloud, normal, flat);
+  std::size_t flat_count = 0;
+  for (std::uint8_t f : flat) flat_count += f;
+  out.flat_fraction = static_cast<double>(flat_count) / static_cast<double>(n);
+  if (out.flat_fraction < o.min_flat_fraction) {
+    out.normals_used = false;
+    return out;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const float scale = static_cast<float>(std::clamp(skeleton_height(skeleton) / 1.75, 0.25, 4.0));
+  out.scale = scale;
+  detail::PartModelOptions mo;
+  mo.scale = scale;
+  mo.normal_weight_m = o.normal_weight_m;
+  mo.thread_count = o.thread_count;
+  PartModel model = detail::make_part_model(skeleton, set, mo);
+  Decider decider{model,
+                  cloud.pos,
+                  normal,
+                  flat,
+                  rest,
+                  kCostReach * scale,
+                  o.margin_m * scale,
+                  o.junction_m * scale};
+
+  // Fitting samples: every stride-th Gaussian, bound ones only.
+  const std::size_t stride = (n + o.max_fit_samples - 1) / o.max_fit_samples;
+  std::vector<std::uint32_t> sample;
+  for (std::size_t i = 0; i < n; i += stride)
+    if (out.binding.bone[i] != kUnbound) sample.push_back(static_cast<std::uint32_t>(i));
+  std::vector<std::uint8_t> member;  // empty in the first fit: every Gaussian for every bone
+  for (int it = 0; it < o.iterations; ++it) {
+    detail::fit_radii(model, cloud.pos, normal, flat, sample, member, o.thread_count);
+    if (it + 1 == o.iterations) break;
+    member.assign(n, kNoPart);
+    splatrig::detail::parallel_for(
+        sample.size(), o.thread_count, kMinPerThread, [&](std::size_t begin, std::size_t end) {
+          for (std::size_t q = begin; q < end; ++q) {
+            const std::size_t i = sample[q];
+            std::uint16_t bone;
+            std::uint8_t ruled;
+            decider.decide(i, nearest->bone[i], bone, ruled);
+            member[i] = static_cast<std::uint8_t>(model.frame[bone].part);
+          }
+        });
+  }
+  splatrig::detail::parallel_for(
+      n, o.thread_count, kMinPerThread, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i)
+          decider.decide(i, nearest->bone[i], out.binding.bone[i], out.ruled_out[i]);
+      });
+  out.model_ms = ms_since(t0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint16_t a = nearest->bone[i], b = out.binding.bone[i];
+    if (a != kUnbound && model.frame[a].part != model.frame[b].part) ++out.by_model;
+  }
+
+  if (o.patches) {
+    const auto t1 = std::chrono::steady_clock::now();
+    Result<std::vector<float>> thickness = bone_thickness(cloud.pos, *nearest, skeleton, 0.005f);
+    if (!thickness) return thickness.status();
+    const std::vector<detail::CutDisk> cuts = cut_disks(model, set, rest, *thickness);
+    detail::SurfaceGraphOptions go;
+    go.radius_m = 0.015f * scale;
+    go.plane_tolerance_m = 0.0015f * scale;
+    go.thread_count = o.thread_count;
+    const std::vector<std::uint32_t> comp =
+        detail::surface_components(cloud.pos, normal, flat, cuts, go);
+    // Part counts of the large patches (compact ids by root).
+    std::vector<std::uint32_t> size(n, 0);
+    for (std::size_t i = 0; i < n; ++i) ++size[comp[i]];
+    std::vector<std::uint32_t> id(n, 0xFFFFFFFFu);
+    std::vector<std::array<std::uint32_t, kBodyRegionCount>> counts;
+    for (std::size_t i = 0; i < n; ++i)
+      if (comp[i] == i && size[i] >= kMinPatch) {
+        id[i] = static_cast<std::uint32_t>(counts.size());
+        counts.push_back({});
+      }
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t c = id[comp[i]];
+      if (c == 0xFFFFFFFFu || out.binding.bone[i] == kUnbound) continue;
+      ++counts[c][static_cast<std::size_t>(model.frame[out.binding.bone[i]].part)];
+    }
+    std::vector<std::uint8_t> majority(counts.size(), kNoPart);
+    for (std::size_t c = 0; c < counts.size(); ++c) {
+      std::uint32_t total = 0, top = 0;
+      int best = 0;
+      for (int p = 0; p < kBodyRegionCount; ++p) {
+        total += counts[c][static_cast<std::size_t>(p)];
+        if (counts[c][static_cast<std::size_t>(p)] > top) {
+          top = counts[c][static_cast<std::size_t>(p)];
+          best = p;
+        }
+      }
+      if (total > 0 && static_cast<double>(top) >= o.patch_share * static_cast<double>(total) &&
+          static_cast<BodyRegion>(best) != BodyRegion::kHead)
+        majority[c] = static_cast<std::uint8_t>(best);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t c = id[comp[i]];
+      if (c == 0xFFFFFFFFu || majority[c] == kNoPart || out.binding.bone[i] == kUnbound) continue;
+      const BodyRegion to = static_cast<BodyRegion>(majority[c]);
+      const BodyRegion from = model.frame[out.binding.bone[i]].part;
+      if (!are_rivals(from, to)) continue;
+      const std::uint16_t bone = decider.nearest_of_part(i, to);
+      if (bone == kUnbound) continue;
+      out.binding.bone[i] = bone;
+      out.ruled_out[i] =
+          static_cast<std::uint8_t>((out.ruled_out[i] | region_bit(from)) & ~region_bit(to));
+      ++out.by_patch;
+    }
+    out.patch_ms = ms_since(t1);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint16_t a = nearest->bone[i], b = out.binding.bone[i];
+    if (a == kUnbound || a == b) continue;
+    if (model.frame[a].part != model.frame[b].part) ++out.changed;
+  }
+  return out;
+}
+
+}  // namespace splatrig::rig

@@ -1,0 +1,41 @@
+// Private to rig: connected surface patches of a Gaussian cloud (contact-aware binding).
+//
+// Two flat Gaussians are joined when each lies in the other's tangent plane (within
+// plane_tolerance_m along the other's normal), their normals agree (|n_p . n_q| >= normal_cos)
+// and they are among each other's `neighbours` nearest within radius_m. Two surfaces that merely
+// touch (an arm against the flank, two thighs) face each other or cross at an angle, so few or
+// no joins cross a contact; a surface that continues (around a limb, across the torso) stays
+// joined. Joins through a cut disk (where a limb meets the torso) are dropped, so that a limb
+// and the torso come apart there. Gaussians without a usable normal join nothing.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace splatrig::rig::detail {
+
+struct CutDisk {
+  std::array<float, 3> centre{};
+  std::array<float, 3> normal{};  // unit
+  float radius = 0;
+};
+
+struct SurfaceGraphOptions {
+  float radius_m = 0.015f;
+  float plane_tolerance_m = 0.0015f;
+  float normal_cos = 0.9f;
+  int neighbours = 10;  // 1..16
+  int thread_count = 0;
+};
+
+// Component id per Gaussian: the smallest Gaussian index in its component (so ids are the same
+// for every thread count). pos [N, 3], normal [N, 3] unit, flat [N].
+std::vector<std::uint32_t> surface_components(std::span<const float> pos,
+                                              std::span<const float> normal,
+                                              std::span<const std::uint8_t> flat,
+                                              std::span<const CutDisk> cuts,
+                                              const SurfaceGraphOptions& options);
+
+}  // namespace splatrig::rig::detail

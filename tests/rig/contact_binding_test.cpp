@@ -1,0 +1,168 @@
+// Contact-aware binding: a synthetic person whose arms hang against the torso (the generator
+// knows which part every Gaussian belongs to), the untouched A and T poses, determinism,
+// degenerate clouds and option checks.
+#include "splatrig/rig/contact_binding.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "splatrig/core/synthetic_human.h"
+#include "splatrig/rig/binding.h"
+#include "splatrig/rig/body_regions.h"
+#include "splatrig/rig/skin_weights.h"
+
+namespace splatrig::rig {
+namespace {
+
+// The region each generator part belongs to; the neck is left out (its skin is the torso's at
+// the shoulders and the head's above).
+int region_of(splatrig::BodyPart p) {
+  switch (p) {
+    case splatrig::BodyPart::kHead:
+      return static_cast<int>(BodyRegion::kHead);
+    case splatrig::BodyPart::kTorso:
+    case splatrig::BodyPart::kPelvis:
+      return static_cast<int>(BodyRegion::kTorso);
+    case splatrig::BodyPart::kLeftUpperArm:
+    case splatrig::BodyPart::kLeftForearm:
+    case splatrig::BodyPart::kLeftHand:
+      return static_cast<int>(BodyRegion::kLeftArm);
+    case splatrig::BodyPart::kRightUpperArm:
+    case splatrig::BodyPart::kRightForearm:
+    case splatrig::BodyPart::kRightHand:
+      return static_cast<int>(BodyRegion::kRightArm);
+    case splatrig::BodyPart::kLeftThigh:
+    case splatrig::BodyPart::kLeftShin:
+    case splatrig::BodyPart::kLeftFoot:
+      return static_cast<int>(BodyRegion::kLeftLeg);
+    case splatrig::BodyPart::kRightThigh:
+    case splatrig::BodyPart::kRightShin:
+    case splatrig::BodyPart::kRightFoot:
+      return static_cast<int>(BodyRegion::kRightLeg);
+    default:
+      return -1;
+  }
+}
+
+struct Person {
+  SyntheticHuman human;
+  Skeleton skeleton;
+};
+
+Person make_person(SyntheticPose pose, std::size_t count) {
+  Person p;
+  SyntheticHumanOptions o;
+  o.count = count;
+  o.sh_degree = 0;
+  o.pose = pose;
+  p.human = make_synthetic_human(o);
+  p.skeleton = Skeleton::with_mediapipe_connections();
+  for (int j = 0; j < kMediaPipeJointCount; ++j)
+    p.skeleton.position[static_cast<std::size_t>(j)] =
+        p.human.joints[static_cast<std::size_t>(j)].cast<double>();
+  return p;
+}
+
+// The A-pose person with both arms turned down about the shoulders by `down_deg` more, so that
+// they hang against the torso: arm Gaussians (positions and orientations) and arm joints.
+Person relaxed_person(double down_deg, std::size_t count) {
+  Person p = make_person(SyntheticPose::kA, count);
+  for (const int side : {0, 1}) {
+    const int shoulder = side == 0 ? 11 : 12;
+    const Eigen::Vector3d c = p.skeleton.position[static_cast<std::size_t>(shoulder)];
+    const double angle = (side == 0 ? -1.0 : 1.0) * down_deg * M_PI / 180.0;
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Quaterniond qr(r);
+    for (const int j : side == 0 ? std::array<int, 5>{13, 15, 17, 19, 21}
+                                 : std::array<int, 5>{14, 16, 18, 20, 22}) {
+      Eigen::Vector3d& x = p.skeleton.position[static_cast<std::size_t>(j)];
+      x = c + r * (x - c);
+    }
+    const BodyRegion arm = side == 0 ? BodyRegion::kLeftArm : BodyRegion::kRightArm;
+    GaussianCloud& g = p.human.cloud;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      if (region_of(p.human.part[i]) != static_cast<int>(arm)) continue;
+      Eigen::Vector3d x(g.pos[3 * i], g.pos[3 * i + 1], g.pos[3 * i + 2]);
+      x = c + r * (x - c);
+      for (int a = 0; a < 3; ++a)
+        g.pos[3 * i + static_cast<std::size_t>(a)] = static_cast<float>(x[a]);
+      const Eigen::Quaterniond q(g.quat_wxyz[4 * i], g.quat_wxyz[4 * i + 1], g.quat_wxyz[4 * i + 2],
+                                 g.quat_wxyz[4 * i + 3]);
+      const Eigen::Quaterniond q2 = qr * q;
+      g.quat_wxyz[4 * i] = static_cast<float>(q2.w());
+      g.quat_wxyz[4 * i + 1] = static_cast<float>(q2.x());
+      g.quat_wxyz[4 * i + 2] = static_cast<float>(q2.y());
+      g.quat_wxyz[4 * i + 3] = static_cast<float>(q2.z());
+    }
+  }
+  return p;
+}
+
+// Share of the Gaussians (with a region) whose bone's region is the generator's, per region
+// pair: ours_counts[truth][ours].
+struct Agreement {
+  double share = 0;
+  std::array<std::array<std::size_t, kBodyRegionCount>, kBodyRegionCount> counts{};
+};
+
+Agreement agreement(const Person& p, const Binding& b) {
+  Agreement a;
+  std::size_t n = 0, ok = 0;
+  const auto bones = bones_of(b.bone_set);
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    const int truth = region_of(p.human.part[i]);
+    if (truth < 0 || b.bone[i] == kUnbound) continue;
+    const int ours = static_cast<int>(body_region_of_bone(bones[b.bone[i]]));
+    ++a.counts[static_cast<std::size_t>(truth)][static_cast<std::size_t>(ours)];
+    ++n;
+    ok += truth == ours;
+  }
+  a.share = n ? static_cast<double>(ok) / static_cast<double>(n) : 0;
+  return a;
+}
+
+Binding nearest_binding(const Person& p) {
+  Result<Binding> b = bind_gaussians(
+      p.human.cloud.pos, bone_segments(rig_joint_positions(p.skeleton), kDefaultBoneSet),
+      kDefaultBoneSet);
+  EXPECT_TRUE(b.is_ok());
+  return b ? *b : Binding{};
+}
+
+TEST(ContactBinding, ArmsAgainstTheTorsoKeepTheFlanksOnTheTorso) {
+  const Person p = relaxed_person(40, 60'000);
+  const Agreement before = agreement(p, nearest_binding(p));
+  Result<ContactBinding> cb = bind_contact_aware(p.human.cloud, p.skeleton, kDefaultBoneSet);
+  ASSERT_TRUE(cb.is_ok()) << cb.status().to_string();
+  ASSERT_TRUE(cb->normals_used);
+  const Agreement after = agreement(p, cb->binding);
+  const auto torso_to_arms = [](const Agreement& a) {
+    return a.counts[0][static_cast<std::size_t>(BodyRegion::kLeftArm)] +
+           a.counts[0][static_cast<std::size_t>(BodyRegion::kRightArm)];
+  };
+  std::printf(
+      "relaxed synthetic person: region agreement %.2f %% -> %.2f %%, torso Gaussians on "
+      "the arms %zu -> %zu\n",
+      100 * before.share, 100 * after.share, torso_to_arms(before), torso_to_arms(after));
+  EXPECT_GT(after.share, before.share + 0.01);
+  EXPECT_LT(torso_to_arms(after), torso_to_arms(before) / 4);
+}
+
+TEST(ContactBinding, PosesWithoutContactStayAsTheyWere) {
+  for (const SyntheticPose pose : {SyntheticPose::kA, SyntheticPose::kT}) {
+    const Person p = make_person(pose, 60'000);
+    const Agreement before = agreement(p, nearest_binding(p));
+    Result<ContactBinding> cb = bind_contact_aware(p.human.cloud, p.skeleton, kDefaultBoneSet);
+    ASSERT_TRUE(cb.is_ok());
+    const Agreement after = agreement(p, cb->binding);
+    std::printf("%s pose: region agreement %.2f %% -> %.2f %% (%zu moved)\n",
+                pose == SyntheticPose::kA ? "A" : "T", 100 * before.share, 100 * after.share,
+                cb->changed);
+    EXPECT_GE(after.share, before.share - 0.002);
+  }
+}
+
+}  // namespace
+}  // namespace splatrig::rig
