@@ -24,6 +24,7 @@ namespace {
 
 struct BindArgs {
   std::string avatar, skeleton, output, bones = "tree", weights = "smooth", binding = "contact";
+  std::vector<std::string> attach;
   bool no_align = false, json = false;
   float max_distance = 0.25f;
   int seg_size = 512;
@@ -87,6 +88,9 @@ int run_bind(const BindArgs& a) {
   if (!(a.max_distance > 0) || !std::isfinite(a.max_distance))
     return report(usage_error("--max-distance must be a finite distance > 0 (metres)"));
 
+  Result<std::vector<rig::Attachment>> attachments = parse_attachments(a.attach);
+  if (!attachments) return report(attachments.status());
+
   rig::RigData r;
   {
     Result<GaussianCloud> cloud = load_avatar(a.avatar);
@@ -125,6 +129,10 @@ int run_bind(const BindArgs& a) {
     if (!binding) return report(binding.status());
     r.binding = std::move(*binding);
   }
+  if (Status s = add_attachments(r, contact ? contact->props : std::vector<rig::Attachment>{},
+                                 std::move(*attachments));
+      !s)
+    return report(s);
   if (Status s = add_skin_weights(r, a.weights, a.threads); !s) return report(s);
 
   // The segmentation picture: each bone's Gaussians in its colour, unbound ones grey.
@@ -188,6 +196,13 @@ void add_bind_command(CLI::App& app, Action& run) {
                   "Skin weights: smooth (default: blended across joints, weights.bin and "
                   "weights_<joint>.png pictures) or hard (the binding only)")
       ->capture_default_str();
+  sub->add_option("--attach", args->attach,
+                  "Bind a selection rigidly to a joint (a prop held in a hand): SELECTION:JOINT "
+                  "with SELECTION a sphere x,y,z,r or a box x0,y0,z0,x1,y1,z1 in the rig frame "
+                  "(metres), or a file of Gaussian indices (the avatar's order); JOINT an id or "
+                  "name (right_wrist). Repeatable; recorded in rig.json. A negative first number needs "
+                  "'=': --attach=-0.2,1,0.1,0.1:16")
+      ->allow_extra_args(false);
   sub->add_flag("--no-align", args->no_align,
                 "Skip the alignment: the avatar is already in the skeleton's frame (e.g. `synth "
                 "--skeleton`)");

@@ -26,6 +26,7 @@ struct EvalArgs {
   std::vector<std::string> skinning;  // GT avatar folders
   std::string pictures;               // folder for the GT | hard | LBS | DQS pictures
   std::string binding = "contact";    // contact | nearest
+  std::size_t prop_from = static_cast<std::size_t>(-1);
   int threads = 0;
 };
 
@@ -71,24 +72,28 @@ void print_table(const autorig::RigEvaluation& e, const EvalArgs& a, const Displ
 }
 
 void print_skinning(const eval::SkinningEvaluation& e) {
-  std::printf("%s: %zu Gaussians (%zu unbound); weight distance to GT: hard %.3f, smooth %.3f\n",
-              e.avatar.c_str(), e.gaussians, e.unbound, e.weight_distance_hard,
-              e.weight_distance_smooth);
-  std::printf("  %-2s %-28s %7s | %-23s | %-23s | %-20s | %-21s\n", "k", "pose", "near",
+  std::printf("%s: %zu Gaussians (%zu unbound, %zu in contact, %zu moved by contact-aware "
+              "binding); weight distance to GT: hard %.3f, smooth %.3f\n",
+              e.avatar.c_str(), e.gaussians, e.unbound, e.contact, e.changed,
+              e.weight_distance_hard, e.weight_distance_smooth);
+  std::printf("  %-2s %-28s %7s | %-23s | %-23s | %-20s | %-15s | %-21s\n", "k", "pose", "near",
               "mean cm  hard/lbs/dqs", "near cm  hard/lbs/dqs", "gap %  hard/lbs/dqs",
-              "true w: mean/near/gap");
+              "contact dqs cm/%", "true w: mean/near/gap");
   for (const eval::PoseEvaluation& p : e.poses) {
     const auto& m = p.mode;
     const eval::ModeFigures& t = p.true_weights;
     std::printf(
         "  %-2d %-28s %7zu | %6.2f %6.2f %6.2f    | %6.2f %6.2f %6.2f    | %5.2f %5.2f %5.2f    "
-        "| %5.2f %5.2f %5.2f\n",
+        "| %6.2f %6.1f  | %5.2f %5.2f %5.2f\n",
         p.k, p.name.substr(0, 28).c_str(), p.near_count, 100 * m[0].mean_m, 100 * m[1].mean_m,
         100 * m[2].mean_m, 100 * m[0].near_mean_m, 100 * m[1].near_mean_m, 100 * m[2].near_mean_m,
-        100 * m[0].gap_fraction, 100 * m[1].gap_fraction, 100 * m[2].gap_fraction, 100 * t.mean_m,
+        100 * m[0].gap_fraction, 100 * m[1].gap_fraction, 100 * m[2].gap_fraction,
+        100 * m[2].contact_mean_m, 100 * m[2].contact_gap_share, 100 * t.mean_m,
         100 * t.near_mean_m, 100 * t.gap_fraction);
   }
-  std::printf("  (true w: the GT weights moved onto our rig, LBS: the floor our joints allow)\n");
+  std::printf("  (contact: Gaussians within 3 cm of a rival body region in the rest pose, their "
+              "mean error and their share of the open pixels; true w: the GT weights moved onto "
+              "our rig, LBS: the floor our joints allow)\n");
 }
 
 int run_skinning_eval(const EvalArgs& a) {
@@ -100,6 +105,7 @@ int run_skinning_eval(const EvalArgs& a) {
   if (a.binding != "contact" && a.binding != "nearest")
     return report(usage_error("--binding '" + a.binding + "': expected contact or nearest"));
   o.contact_aware = a.binding == "contact";
+  o.prop_first = a.prop_from;
   o.pictures = !a.pictures.empty();
   if (o.pictures) {
     std::error_code ec;
@@ -199,6 +205,9 @@ void add_eval_command(CLI::App& app, Action& run) {
                   "With --skinning: contact (contact-aware binding, as bind and rig make it) or "
                   "nearest (nearest bone only, for comparison)")
       ->capture_default_str();
+  sub->add_option("--prop-from", args->prop_from,
+                  "With --skinning: the Gaussians from this index on are a prop held in a hand "
+                  "(relaxed.py --prop appends one); their mean error is reported apart");
   sub->add_option("--skinning", args->skinning,
                   "Ground-truth avatar folders to evaluate skinning on (instead of RIG_DIR)")
       ->expected(1, -1);

@@ -27,6 +27,7 @@ namespace fs = std::filesystem;
 struct RigArgs {
   std::string avatar, output, method = "multiview", model = "heavy", up, front, bones = "tree",
                           model_dir, weights = "smooth", binding = "contact";
+  std::vector<std::string> attach;
   int views = 8, view_size = 512, threads = 0;
   double pitch = 10, depth_factor = 0.1;
   bool no_center = false, json = false;
@@ -114,6 +115,8 @@ int run_rig(const RigArgs& a) {
     return report(usage_error("--binding '" + a.binding + "': expected contact or nearest"));
   o.contact_binding = a.binding == "contact";
   if (Status s = check_rig_output(a.output); !s) return report(s);
+  Result<std::vector<rig::Attachment>> attachments = parse_attachments(a.attach);
+  if (!attachments) return report(attachments.status());
 
   Result<GaussianCloud> cloud = load_avatar(a.avatar);
   if (!cloud) return report(cloud.status());
@@ -142,6 +145,11 @@ int run_rig(const RigArgs& a) {
     return kExitNoPerson;
   }
 
+  if (Status s = add_attachments(r->rig, r->contact ? r->contact->props
+                                                  : std::vector<rig::Attachment>{},
+                                 std::move(*attachments));
+      !s)
+    return report(s);
   if (Status s = add_skin_weights(r->rig, a.weights, a.threads); !s) return report(s);
   Result<std::vector<autorig::NamedImage>> images = autorig::report_images(*r, {512, a.threads});
   if (!images) return report(images.status());
@@ -207,6 +215,13 @@ void add_rig_command(CLI::App& app, Action& run) {
       ->capture_default_str();
   sub->add_flag("--no-center", args->no_center,
                 "Multiview: keep the triangulated limb joints (no centring in the limb)");
+  sub->add_option("--attach", args->attach,
+                  "Bind a selection rigidly to a joint (a prop held in a hand): SELECTION:JOINT "
+                  "with SELECTION a sphere x,y,z,r or a box x0,y0,z0,x1,y1,z1 in the rig frame "
+                  "(the rig's avatar.ply, metres), or a file of Gaussian indices (the avatar's "
+                  "order); JOINT an id or name. Repeatable; recorded in rig.json. A negative first "
+                  "number needs '=': --attach=-0.2,1,0.1,0.1:16")
+      ->allow_extra_args(false);
   sub->add_option("--binding", args->binding,
                   "Which bone each Gaussian follows: contact (default: the body part whose "
                   "surface it lies on, right where parts touch) or nearest (nearest bone only)")

@@ -132,6 +132,36 @@ io::Image side_by_side(const io::Image& video, const io::Image& avatar, int h) {
   return out;
 }
 
+Result<std::vector<rig::Attachment>> parse_attachments(const std::vector<std::string>& specs) {
+  std::vector<rig::Attachment> out;
+  for (const std::string& spec : specs) {
+    Result<rig::Attachment> a = rig::parse_attachment(spec);
+    if (!a) return a.status();
+    out.push_back(std::move(*a));
+  }
+  return out;
+}
+
+Status add_attachments(rig::RigData& rig, std::vector<rig::Attachment> detected,
+                       std::vector<rig::Attachment> user) {
+  if (!user.empty())
+    if (Status s = rig::apply_attachments(user, rig.avatar, rig.binding, rig.ruled_out); !s)
+      return s;
+  // A detected prop keeps what the user did not select (the user's attachments came last).
+  std::vector<std::uint8_t> taken(rig.avatar.size(), 0);
+  for (const rig::Attachment& u : user)
+    for (const std::uint32_t i : rig::selected_gaussians(u, rig.avatar)) taken[i] = 1;
+  std::vector<rig::Attachment> kept;
+  for (rig::Attachment& d : detected) {
+    std::erase_if(d.indices, [&](std::uint32_t i) { return taken[i] != 0; });
+    d.gaussians = d.indices.size();
+    if (!d.indices.empty()) kept.push_back(std::move(d));
+  }
+  rig.attachments = std::move(kept);
+  for (rig::Attachment& u : user) rig.attachments.push_back(std::move(u));
+  return Status::ok();
+}
+
 std::string contact_summary(const rig::ContactBinding& c) {
   if (!c.normals_used) {
     char line[200];
@@ -146,14 +176,32 @@ std::string contact_summary(const rig::ContactBinding& c) {
                 "binding: contact-aware, %zu Gaussians moved to another body part than the "
                 "nearest bone's (%zu by the part surfaces, %zu by surface patches; %.0f + %.0f ms)",
                 c.changed, c.by_model, c.by_patch, c.model_ms, c.patch_ms);
-  return line;
+  std::string out = line;
+  for (const rig::Attachment& a : c.props)
+    out += "\nprop: " + std::to_string(a.gaussians) + " Gaussians held by the " +
+           rig::joint_name(a.joint) + " (a compact cluster off every body surface), rigid with it";
+  return out;
 }
 
+namespace {
+nlohmann::ordered_json props_json(const std::vector<rig::Attachment>& props) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (const rig::Attachment& p : props)
+    a.push_back(
+        {{"joint", p.joint}, {"joint_name", rig::joint_name(p.joint)}, {"gaussians", p.gaussians}});
+  return a;
+}
+}  // namespace
+
 nlohmann::ordered_json contact_json(const rig::ContactBinding& c) {
-  return {{"changed", c.changed},       {"by_model", c.by_model},
-          {"by_patch", c.by_patch},     {"normals_used", c.normals_used},
-          {"flat_fraction", c.flat_fraction}, {"model_ms", c.model_ms},
-          {"patch_ms", c.patch_ms}};
+  return {{"changed", c.changed},
+          {"by_model", c.by_model},
+          {"by_patch", c.by_patch},
+          {"normals_used", c.normals_used},
+          {"flat_fraction", c.flat_fraction},
+          {"model_ms", c.model_ms},
+          {"patch_ms", c.patch_ms},
+          {"props", props_json(c.props)}};
 }
 
 Status write_text_file(const std::string& path, const std::string& text) {

@@ -11,8 +11,8 @@
 #include "splatrig/core/status.h"
 #include "splatrig/io/image.h"
 #include "splatrig/render/camera.h"
-#include "splatrig/rig/pose.h"
 #include "splatrig/rig/contact_binding.h"
+#include "splatrig/rig/pose.h"
 #include "splatrig/rig/rig_dir.h"
 #include "splatrig/rig/skinning.h"
 
@@ -87,6 +87,15 @@ Status check_rig_output(const std::string& dir_text);
 // `video` (any channels, scaled to height h) on the left, `avatar` (RGB, at most h rows) on the
 // right: transfer's source frame next to the avatar, pose's hard binding next to skinning.
 io::Image side_by_side(const io::Image& video, const io::Image& avatar, int h);
+
+// Parses every --attach specification (rig/attachment.h); the first error.
+Result<std::vector<rig::Attachment>> parse_attachments(const std::vector<std::string>& specs);
+
+// Puts the rig's attachments in place after its binding: detected props (from contact-aware
+// binding, may be empty) give way where the user's attachments select the same Gaussians; the
+// user's are applied (errors: one selects nothing, two overlap); rig.attachments lists both.
+Status add_attachments(rig::RigData& rig, std::vector<rig::Attachment> detected,
+                       std::vector<rig::Attachment> user);
 
 // The contact-aware binding's figures for reports: one line, and a JSON object {"changed",
 // "by_model", "by_patch", "normals_used", "flat_fraction", "model_ms", "patch_ms"}.

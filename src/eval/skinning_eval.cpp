@@ -4,11 +4,14 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <nlohmann/json.hpp>
 
+#include "splatrig/core/sh.h"
 #include "splatrig/render/camera.h"
 #include "splatrig/render/renderer.h"
 #include "splatrig/rig/binding.h"
+#include "splatrig/rig/body_regions.h"
 #include "splatrig/rig/contact_binding.h"
 #include "splatrig/rig/skinning.h"
 
@@ -76,10 +79,12 @@ double half_l1(const JointWeights& a, const JointWeights& b) {
 
 // Errors of one posed cloud against the GT posed cloud.
 void position_errors(const GaussianCloud& ours, const GaussianCloud& gt,
-                     const std::vector<std::uint8_t>& near, ModeFigures& f) {
+                     const std::vector<std::uint8_t>& near,
+                     const std::vector<std::uint8_t>& contact, std::size_t prop_first,
+                     ModeFigures& f) {
   const std::size_t n = gt.size();
-  double sum = 0, near_sum = 0, max = 0;
-  std::size_t near_n = 0;
+  double sum = 0, near_sum = 0, max = 0, contact_sum = 0, prop_sum = 0;
+  std::size_t near_n = 0, contact_n = 0, prop_n = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = static_cast<double>(ours.pos[3 * i]) - gt.pos[3 * i];
     const double dy = static_cast<double>(ours.pos[3 * i + 1]) - gt.pos[3 * i + 1];
@@ -91,7 +96,17 @@ void position_errors(const GaussianCloud& ours, const GaussianCloud& gt,
       near_sum += e;
       ++near_n;
     }
+    if (contact[i]) {
+      contact_sum += e;
+      ++contact_n;
+    }
+    if (i >= prop_first) {
+      prop_sum += e;
+      ++prop_n;
+    }
   }
+  f.prop_mean_m = prop_n ? prop_sum / static_cast<double>(prop_n) : 0;
+  f.contact_mean_m = contact_n ? contact_sum / static_cast<double>(contact_n) : 0;
   f.mean_m = n ? sum / static_cast<double>(n) : 0;
   f.near_mean_m = near_n ? near_sum / static_cast<double>(near_n) : 0;
   f.max_m = max;
@@ -106,11 +121,95 @@ void paint_pixel(io::Image& img, int x0, int y, int x, std::array<std::uint8_t, 
   p[2] = c[2];
 }
 
+// The GT region of every Gaussian: its dominant rig joint's (weights summed per rig joint).
+std::vector<rig::BodyRegion> gt_regions(const GtAvatar& avatar) {
+  std::vector<rig::BodyRegion> out(avatar.weights.size(), rig::BodyRegion::kTorso);
+  for (std::size_t i = 0; i < avatar.weights.size(); ++i) {
+    JointWeights jw;
+    for (std::size_t s = 0; s < 4; ++s)
+      if (avatar.weights.weight[i][s] > 0)
+        jw.add(avatar.rig_joint_of_model[avatar.weights.bone[i][s]], avatar.weights.weight[i][s]);
+    int best = 0;
+    for (int k = 1; k < jw.n; ++k)
+      if (jw.w[static_cast<std::size_t>(k)] > jw.w[static_cast<std::size_t>(best)]) best = k;
+    if (jw.n > 0) out[i] = rig::body_region_of_joint(jw.joint[static_cast<std::size_t>(best)]);
+  }
+  return out;
+}
+
+// Paints the cloud white on the flagged Gaussians and black elsewhere, view-independent.
+void paint_mask(GaussianCloud& cloud, const std::vector<std::uint8_t>& mask) {
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    for (std::size_t c = 0; c < 3; ++c)
+      cloud.sh_dc[3 * i + c] = static_cast<float>(((mask[i] ? 1.0 : 0.0) - 0.5) / kShC0);
+  std::fill(cloud.sh_rest.begin(), cloud.sh_rest.end(), 0.0f);
+}
+
 }  // namespace
+
+std::vector<std::uint8_t> contact_gaussians(const GtAvatar& avatar, double contact_m,
+                                            double junction_m) {
+  const GaussianCloud& c = avatar.cloud;
+  const std::size_t n = c.size();
+  std::vector<std::uint8_t> out(n, 0);
+  if (n == 0 || !(contact_m > 0)) return out;
+  const std::vector<rig::BodyRegion> region = gt_regions(avatar);
+  const auto rest = rig::rig_joint_positions(avatar.skeleton);
+  // Near the joint where a limb meets the torso (limb-torso pairs do not count there).
+  std::vector<std::uint8_t> at_junction(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int j = rig::attachment_joint(region[i]);
+    const Eigen::Vector3d p(c.pos[3 * i], c.pos[3 * i + 1], c.pos[3 * i + 2]);
+    for (const int a : {11, 12, 23, 24}) {
+      if (j >= 0 && j != a) continue;  // a limb: only its own junction; the torso: any
+      if ((p - rest[static_cast<std::size_t>(a)]).norm() <= junction_m) at_junction[i] |= 1;
+    }
+  }
+  // A grid of contact_m cells.
+  const double cell = contact_m;
+  std::map<std::array<long, 3>, std::vector<std::uint32_t>> grid;
+  const auto key = [&](std::size_t i) {
+    return std::array<long, 3>{static_cast<long>(std::floor(c.pos[3 * i] / cell)),
+                               static_cast<long>(std::floor(c.pos[3 * i + 1] / cell)),
+                               static_cast<long>(std::floor(c.pos[3 * i + 2] / cell))};
+  };
+  for (std::size_t i = 0; i < n; ++i) grid[key(i)].push_back(static_cast<std::uint32_t>(i));
+  const double r2 = contact_m * contact_m;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::array<long, 3> k = key(i);
+    bool found = false;
+    for (long dx = -1; dx <= 1 && !found; ++dx)
+      for (long dy = -1; dy <= 1 && !found; ++dy)
+        for (long dz = -1; dz <= 1 && !found; ++dz) {
+          const auto it = grid.find({k[0] + dx, k[1] + dy, k[2] + dz});
+          if (it == grid.end()) continue;
+          for (const std::uint32_t j : it->second) {
+            if (!rig::are_rivals(region[i], region[j])) continue;
+            const bool limb_torso =
+                region[i] == rig::BodyRegion::kTorso || region[j] == rig::BodyRegion::kTorso;
+            if (limb_torso && (at_junction[i] || at_junction[j])) continue;
+            double d2 = 0;
+            for (std::size_t a = 0; a < 3; ++a) {
+              const double e = static_cast<double>(c.pos[3 * i + a]) - c.pos[3 * j + a];
+              d2 += e * e;
+            }
+            if (d2 <= r2) {
+              found = true;
+              break;
+            }
+          }
+        }
+    out[i] = found ? 1 : 0;
+  }
+  return out;
+}
 
 Status SkinningEvalOptions::validate() const {
   if (!(near_joint_m > 0) || !std::isfinite(near_joint_m))
     return usage_error("skinning evaluation: near_joint_m must be a finite number > 0");
+  if (!(contact_m > 0) || !std::isfinite(contact_m) || !(contact_junction_m >= 0) ||
+      !std::isfinite(contact_junction_m))
+    return usage_error("skinning evaluation: contact_m must be > 0 and contact_junction_m >= 0");
   if (render_size < 16 || render_size > 4096)
     return usage_error("skinning evaluation: render size must be 16..4096 pixels");
   if (!(covered_alpha > 0 && covered_alpha < 1))
@@ -277,6 +376,9 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
   render::Frame gt_frame, frame;
   const std::size_t px =
       static_cast<std::size_t>(options.render_size) * static_cast<std::size_t>(options.render_size);
+  const std::vector<std::uint8_t> contact =
+      contact_gaussians(avatar, options.contact_m, options.contact_junction_m);
+  for (const std::uint8_t c : contact) out.contact += c;
 
   for (const GtPose& gp : avatar.poses) {
     PoseEvaluation pe;
@@ -301,9 +403,25 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
     const rig::PosedSkeleton posed = rig::forward_kinematics(rest, pose);
     const std::vector<rig::RigidTransform> xf = rig::bone_transforms(posed, rig::kDefaultBoneSet);
 
-    // GT coverage masks per camera (kept for every mode).
+    // GT coverage masks per camera (kept for every mode), and how much of each covered pixel
+    // the contact Gaussians make (a render of the GT painted white on them).
     std::array<std::vector<std::uint8_t>, 2> gt_mask;
+    std::array<std::vector<float>, 2> gt_contact;
+    GaussianCloud painted = *gt;
+    paint_mask(painted, contact);
+    render::RenderOptions black = ro;
+    black.background = {0, 0, 0};
     for (int c = 0; c < 2; ++c) {
+      if (out.contact > 0) {
+        if (Status s =
+                renderer.render(painted, cameras[static_cast<std::size_t>(c)], black, &gt_frame);
+            !s)
+          return s;
+        gt_contact[static_cast<std::size_t>(c)].resize(px);
+        for (std::size_t q = 0; q < px; ++q)
+          gt_contact[static_cast<std::size_t>(c)][q] =
+              gt_frame.alpha[q] > 0 ? gt_frame.rgb[3 * q] / gt_frame.alpha[q] : 0.0f;
+      }
       if (Status s = renderer.render(*gt, cameras[static_cast<std::size_t>(c)], ro, &gt_frame); !s)
         return s;
       gt_mask[static_cast<std::size_t>(c)].resize(px);
@@ -329,13 +447,17 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
     }
     // Errors and gaps of one posed cloud; picture_slot >= 1 also paints it into the picture.
     const auto score = [&](const GaussianCloud& ours, ModeFigures& f, int picture_slot) -> Status {
-      position_errors(ours, *gt, near, f);
+      position_errors(ours, *gt, near, contact, options.prop_first, f);
       std::size_t open = 0;
+      double open_on_contact = 0;
       for (int c = 0; c < 2; ++c) {
         if (Status s = renderer.render(ours, cameras[static_cast<std::size_t>(c)], ro, &frame); !s)
           return s;
         for (std::size_t q = 0; q < px; ++q)
-          open += gt_mask[static_cast<std::size_t>(c)][q] && frame.alpha[q] < options.covered_alpha;
+          if (gt_mask[static_cast<std::size_t>(c)][q] && frame.alpha[q] < options.covered_alpha) {
+            ++open;
+            if (out.contact > 0) open_on_contact += gt_contact[static_cast<std::size_t>(c)][q];
+          }
         if (options.pictures && picture_slot >= 1 && c == 0) {
           const io::Image img = render::to_image(frame);
           for (int y = 0; y < options.render_size; ++y)
@@ -353,6 +475,7 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
       }
       f.gap_fraction =
           pe.covered_px ? static_cast<double>(open) / static_cast<double>(pe.covered_px) : 0;
+      f.contact_gap_share = open ? open_on_contact / static_cast<double>(open) : 0;
       return Status::ok();
     };
     for (int m = 0; m < kModeCount; ++m) {
@@ -388,6 +511,8 @@ std::string skinning_evaluation_to_json(const std::vector<SkinningEvaluation>& e
     a["avatar"] = e.avatar;
     a["gaussians"] = e.gaussians;
     a["unbound"] = e.unbound;
+    a["binding_changed"] = e.changed;
+    a["contact_gaussians"] = e.contact;
     a["weight_distance"] = {{"hard", e.weight_distance_hard}, {"smooth", e.weight_distance_smooth}};
     nlohmann::ordered_json poses = nlohmann::ordered_json::array();
     for (const PoseEvaluation& p : e.poses) {
@@ -402,7 +527,10 @@ std::string skinning_evaluation_to_json(const std::vector<SkinningEvaluation>& e
         q[column_name(c)] = {{"mean_cm", 100 * f.mean_m},
                              {"near_mean_cm", 100 * f.near_mean_m},
                              {"max_cm", 100 * f.max_m},
-                             {"gap_percent", 100 * f.gap_fraction}};
+                             {"gap_percent", 100 * f.gap_fraction},
+                             {"contact_mean_cm", 100 * f.contact_mean_m},
+                             {"contact_gap_share", f.contact_gap_share}};
+        if (f.prop_mean_m > 0) q[column_name(c)]["prop_mean_cm"] = 100 * f.prop_mean_m;
         mean[static_cast<std::size_t>(c)] += f.mean_m;
         near[static_cast<std::size_t>(c)] += f.near_mean_m;
         gap_max[static_cast<std::size_t>(c)] =

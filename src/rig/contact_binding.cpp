@@ -9,6 +9,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <numeric>
 
 #include "part_model.h"
 #include "splatrig/core/parallel_for.h"
@@ -25,6 +27,7 @@ constexpr std::uint8_t kNoPart = 0xFF;
 constexpr float kCostReach = 0.25f;  // a part counts for a Gaussian within this of its bones
 constexpr float kFlatRatioLog = -0.916290732f;  // log(0.4)
 constexpr float kCutDiskThickness = 1.6f;       // cut disk radius, in root-bone thicknesses
+constexpr double kPropBeyondHand = 1.25;  // a prop reaches this many palm lengths from the wrist
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -154,6 +157,104 @@ std::vector<detail::CutDisk> cut_disks(const PartModel& model, BoneSet set,
   }
   (void)model;
   return cuts;
+}
+
+// Step 4 (see the header): surface patches, mostly off every modelled body surface, held in a
+// hand and reaching past its fingers.
+std::vector<Attachment> detect_props(const GaussianCloud& cloud, const PartModel& model,
+                                     const Binding& binding, const std::vector<std::uint32_t>& comp,
+                                     const std::array<Eigen::Vector3d, kRigJointCount>& rest,
+                                     const ContactBindOptions& o, float scale) {
+  const std::size_t n = cloud.size();
+  const float gap = o.prop_gap_m * scale;
+  const float reach2 = 0.35f * scale * 0.35f * scale;
+  const std::size_t bones = model.frame.size();
+  std::array<std::vector<int>, 2> hand_bones;  // carried by the wrists 15, 16
+  const std::span<const JointPair> set = bones_of(binding.bone_set);
+  for (std::size_t k = 0; k < bones; ++k) {
+    const int c = bone_carrier(set[k]);
+    if (c == 15 || c == 16) hand_bones[c == 15 ? 0 : 1].push_back(static_cast<int>(k));
+  }
+  // A palm's length: wrist to its farther knuckle (17/19, 18/20).
+  std::array<double, 2> hand_length{0, 0};
+  for (std::size_t h = 0; h < 2; ++h)
+    for (const int f : h == 0 ? std::array<int, 2>{17, 19} : std::array<int, 2>{18, 20})
+      hand_length[h] = std::max(
+          hand_length[h],
+          (rest[static_cast<std::size_t>(f)] - rest[static_cast<std::size_t>(15 + h)]).norm());
+  // Unexplained Gaussians near a wrist.
+  std::vector<std::uint8_t> odd(n, 0);
+  splatrig::detail::parallel_for(
+      n, o.thread_count, kMinPerThread, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) {
+          if (binding.bone[i] == kUnbound) continue;
+          const float* p = &cloud.pos[3 * i];
+          bool near_wrist = false;
+          for (const int w : {15, 16}) {
+            const Eigen::Vector3d& j = rest[static_cast<std::size_t>(w)];
+            const double dx = p[0] - j.x(), dy = p[1] - j.y(), dz = p[2] - j.z();
+            near_wrist = near_wrist || dx * dx + dy * dy + dz * dz < static_cast<double>(reach2);
+          }
+          if (!near_wrist) continue;
+          float best = std::numeric_limits<float>::infinity();
+          for (std::size_t k = 0; k < bones && best > gap; ++k) {
+            if (detail::segment_distance_squared(model.frame[k], p) >= reach2) continue;
+            best = std::min(best, std::fabs(model.surface_distance(static_cast<int>(k), p)));
+          }
+          odd[i] = best > gap ? 1 : 0;
+        }
+      });
+  // Per patch with unexplained members: counts, extent, how near a hand, how far from its wrist.
+  struct Patch {
+    std::size_t size = 0, odd = 0;
+    std::array<float, 3> lo{1e30f, 1e30f, 1e30f}, hi{-1e30f, -1e30f, -1e30f};
+    std::array<float, 2> touch2{1e30f, 1e30f};
+    std::array<double, 2> far{0, 0};
+  };
+  std::map<std::uint32_t, Patch> patches;
+  for (std::size_t i = 0; i < n; ++i)
+    if (odd[i]) patches[comp[i]].odd++;
+  for (auto it = patches.begin(); it != patches.end();)
+    it = it->second.odd < kMinProp ? patches.erase(it) : std::next(it);
+  if (patches.empty()) return {};
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto it = patches.find(comp[i]);
+    if (it == patches.end()) continue;
+    Patch& q = it->second;
+    ++q.size;
+    const float* p = &cloud.pos[3 * i];
+    for (std::size_t a = 0; a < 3; ++a) {
+      q.lo[a] = std::min(q.lo[a], p[a]);
+      q.hi[a] = std::max(q.hi[a], p[a]);
+    }
+    for (std::size_t h = 0; h < 2; ++h) {
+      for (const int k : hand_bones[h])
+        q.touch2[h] = std::min(q.touch2[h], detail::segment_distance_squared(
+                                                model.frame[static_cast<std::size_t>(k)], p));
+      const Eigen::Vector3d d = Eigen::Vector3d(p[0], p[1], p[2]) - rest[15 + h];
+      q.far[h] = std::max(q.far[h], d.norm());
+    }
+  }
+  std::vector<Attachment> props;
+  const float touch = o.prop_touch_m * scale;
+  for (const auto& [root, q] : patches) {
+    const float ex = q.hi[0] - q.lo[0], ey = q.hi[1] - q.lo[1], ez = q.hi[2] - q.lo[2];
+    if (std::sqrt(ex * ex + ey * ey + ez * ez) > o.prop_max_extent_m * scale) continue;
+    if (static_cast<double>(q.odd) < o.prop_min_share * static_cast<double>(q.size)) continue;
+    const std::size_t h = q.touch2[0] <= q.touch2[1] ? 0 : 1;
+    if (!(q.touch2[h] <= touch * touch)) continue;
+    if (q.far[h] < kPropBeyondHand * hand_length[h]) continue;  // the hand's own fingers
+    Attachment a;
+    a.kind = Attachment::Kind::kDetected;
+    a.joint = h == 0 ? 15 : 16;
+    const auto& hb = hand_bones[h];
+    for (std::size_t i = 0; i < n; ++i)
+      if (comp[i] == root && binding.bone[i] != kUnbound &&
+          (odd[i] || std::find(hb.begin(), hb.end(), binding.bone[i]) != hb.end()))
+        a.indices.push_back(static_cast<std::uint32_t>(i));
+    props.push_back(std::move(a));
+  }
+  return props;
 }
 
 }  // namespace
@@ -337,6 +438,12 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
       out.ruled_out[i] =
           static_cast<std::uint8_t>((out.ruled_out[i] | region_bit(from)) & ~region_bit(to));
       ++out.by_patch;
+    }
+    if (o.detect_props) {
+      out.props = detect_props(cloud, model, out.binding, comp, rest, o, scale);
+      if (!out.props.empty())
+        if (Status s = apply_attachments(out.props, cloud, out.binding, out.ruled_out); !s)
+          return s;
     }
     out.patch_ms = ms_since(t1);
   }

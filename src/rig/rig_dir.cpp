@@ -121,6 +121,25 @@ Status write_rig_dir(const RigData& rig, const std::string& dir) {
   j["bones"] = rig.binding.bone_count;
   j["gaussians"] = rig.avatar.size();
   j["unbound"] = rig.binding.unbound_count();
+  if (!rig.attachments.empty()) {
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    for (const Attachment& at : rig.attachments) {
+      nlohmann::ordered_json e;
+      static constexpr const char* kKinds[] = {"sphere", "box", "indices", "detected"};
+      e["kind"] = kKinds[static_cast<int>(at.kind)];
+      e["joint"] = at.joint;
+      e["joint_name"] = joint_name(at.joint);
+      e["gaussians"] = at.gaussians;
+      if (at.kind == Attachment::Kind::kSphere || at.kind == Attachment::Kind::kBox) {
+        e["attach"] = attachment_spec(at);  // as `--attach` takes it
+      } else {
+        if (!at.source.empty()) e["source"] = at.source;
+        e["indices"] = at.indices;
+      }
+      list.push_back(std::move(e));
+    }
+    j["attachments"] = std::move(list);
+  }
   return detail::write_text_atomic(join(dir, kRigFile), j.dump(2) + "\n", "rig.json");
 }
 

@@ -164,5 +164,63 @@ TEST(ContactBinding, PosesWithoutContactStayAsTheyWere) {
   }
 }
 
+TEST(ContactBinding, SameBytesForEveryThreadCount) {
+  const Person p = relaxed_person(40, 30'000);
+  ContactBindOptions o;
+  o.thread_count = 1;
+  Result<ContactBinding> one = bind_contact_aware(p.human.cloud, p.skeleton, kDefaultBoneSet, o);
+  ASSERT_TRUE(one.is_ok());
+  for (const int threads : {2, 3, 0}) {
+    o.thread_count = threads;
+    Result<ContactBinding> many = bind_contact_aware(p.human.cloud, p.skeleton, kDefaultBoneSet, o);
+    ASSERT_TRUE(many.is_ok());
+    EXPECT_EQ(many->binding.bone, one->binding.bone) << threads;
+    EXPECT_EQ(many->ruled_out, one->ruled_out) << threads;
+  }
+  // The weights that follow are the same too, and never blend into a ruled-out region.
+  Result<SkinWeights> w =
+      smooth_weights(p.human.cloud.pos, one->binding, p.skeleton, {}, one->ruled_out);
+  ASSERT_TRUE(w.is_ok());
+  const auto bones = bones_of(kDefaultBoneSet);
+  std::size_t checked = 0;
+  for (std::size_t i = 0; i < w->size(); ++i) {
+    if (one->ruled_out[i] == 0 || w->is_unbound(i)) continue;
+    for (int k = 0; k < kMaxBonesPerGaussian; ++k)
+      if (w->weight[i][k] > 0)
+        EXPECT_EQ(one->ruled_out[i] & region_bit(body_region_of_bone(bones[w->bone[i][k]])), 0)
+            << i;
+    ++checked;
+  }
+  EXPECT_GT(checked, 100u);
+}
+
+TEST(ContactBinding, IsotropicCloudsFallBackToTheNearestBone) {
+  Person p = relaxed_person(40, 20'000);
+  for (std::size_t i = 0; i < p.human.cloud.size(); ++i)
+    for (std::size_t a = 0; a < 3; ++a) p.human.cloud.log_scale[3 * i + a] = -5.0f;
+  Result<ContactBinding> cb = bind_contact_aware(p.human.cloud, p.skeleton, kDefaultBoneSet);
+  ASSERT_TRUE(cb.is_ok());
+  EXPECT_FALSE(cb->normals_used);
+  EXPECT_EQ(cb->flat_fraction, 0.0);
+  EXPECT_EQ(cb->binding.bone, nearest_binding(p).bone);
+  EXPECT_EQ(cb->changed, 0u);
+}
+
+TEST(ContactBinding, BadOptionsAreUsageErrors) {
+  const Person p = make_person(SyntheticPose::kA, 2000);
+  ContactBindOptions o;
+  o.iterations = 0;
+  EXPECT_EQ(bind_contact_aware(p.human.cloud, p.skeleton, kDefaultBoneSet, o).status().code(),
+            ErrorCode::kUsage);
+  o = {};
+  o.patch_share = 0.4f;
+  EXPECT_EQ(bind_contact_aware(p.human.cloud, p.skeleton, kDefaultBoneSet, o).status().code(),
+            ErrorCode::kUsage);
+  o = {};
+  o.margin_m = -1;
+  EXPECT_EQ(bind_contact_aware(p.human.cloud, p.skeleton, kDefaultBoneSet, o).status().code(),
+            ErrorCode::kUsage);
+}
+
 }  // namespace
 }  // namespace splatrig::rig

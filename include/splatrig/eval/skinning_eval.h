@@ -14,6 +14,11 @@
 //   weight distance  per Gaussian, half the L1 distance between our weights and the GT weights,
 //                    both summed per rig joint whose motion they follow (bone_carrier for ours,
 //                    rig_joint_of_model for the GT): 0 = the same skin, 1 = disjoint; the mean.
+//   contact          Gaussians within contact_m (rest pose) of a Gaussian of a rival body region
+//                    (rig/body_regions.h; regions from the GT weights), not counting limb-torso
+//                    pairs within contact_junction_m of the joint where that limb meets the
+//                    torso: their mean position error, and the share of the open pixels that the
+//                    GT covers with them (a GT render painted by contact);
 //   true weights     the GT weights moved onto our rig (gt_weights_on_rig) and posed by LBS with
 //                    our skeleton: what the rig's joints allow with perfect weights, so the part
 //                    of the error that no weight computation can remove.
@@ -41,7 +46,12 @@ struct SkinningEvalOptions {
   // nearest-bone binding (false).
   bool contact_aware = true;
   rig::ContactBindOptions binding;
-  double near_joint_m = 0.10;        // > 0
+  double near_joint_m = 0.10;  // > 0
+  double contact_m = 0.03;     // > 0
+  // Gaussians from this index on are a prop held in a hand (relaxed.py --prop appends its ball
+  // after the avatar's Gaussians): their mean error is reported apart. SIZE_MAX: no prop.
+  std::size_t prop_first = static_cast<std::size_t>(-1);
+  double contact_junction_m = 0.15;  // >= 0
   int render_size = 512;             // gap renders, pixels per side, 16..4096
   float covered_alpha = 0.5f;        // a pixel is covered at alpha >= this, (0, 1)
   bool pictures = false;             // also fill PoseEvaluation::picture
@@ -57,7 +67,10 @@ struct ModeFigures {
   double mean_m = 0;       // mean position error, all Gaussians
   double near_mean_m = 0;  // the same near bent joints (0 when there are none)
   double max_m = 0;
-  double gap_fraction = 0;  // 0..1
+  double gap_fraction = 0;       // 0..1
+  double contact_mean_m = 0;     // mean position error of the contact Gaussians (0: none)
+  double contact_gap_share = 0;  // share of the open pixels on contact Gaussians, 0..1
+  double prop_mean_m = 0;        // mean position error of the prop's Gaussians (0: none)
 };
 
 struct PoseEvaluation {
@@ -76,12 +89,17 @@ struct SkinningEvaluation {
   std::string avatar;  // the folder
   std::size_t gaussians = 0, unbound = 0;
   std::size_t changed = 0;  // Gaussians that contact-aware binding gave another body part
+  std::size_t contact = 0;  // contact Gaussians (see above)
   double weight_distance_hard = 0, weight_distance_smooth = 0;
   std::vector<PoseEvaluation> poses;
 };
 
 // Our pose for a GT pose (see the header comment), rest = rig_joint_positions(avatar.skeleton).
 rig::Pose pose_from_gt(const GtAvatar& avatar, const GtPose& pose);
+
+// [N] 1 for the contact Gaussians of the avatar (see above).
+std::vector<std::uint8_t> contact_gaussians(const GtAvatar& avatar, double contact_m,
+                                            double junction_m);
 
 // Half the L1 distance between per-rig-joint weight sums, mean over the Gaussians (see above).
 double weight_distance(const GtAvatar& avatar, const rig::SkinWeights& ours);
@@ -98,7 +116,8 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
 
 // {"format": "splatrig.skinning_eval/1", "avatars": [{"avatar", "gaussians", "unbound",
 //   "weight_distance": {"hard", "smooth"}, "poses": [{"k", "name", "near_gaussians",
-//   "covered_px", "hard": {"mean_cm", "near_mean_cm", "max_cm", "gap_percent"}, "lbs", "dqs",
+//   "covered_px", "hard": {"mean_cm", "near_mean_cm", "max_cm", "gap_percent",
+//   "contact_mean_cm", "contact_gap_share", "prop_mean_cm" (with a prop)}, "lbs", "dqs",
 //   "true_weights_lbs"}]}],
 //  "summary": {"hard"|"lbs"|"dqs"|"true_weights_lbs":
 //                  {"mean_cm", "near_mean_cm", "gap_percent_max"},

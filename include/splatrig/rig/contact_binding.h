@@ -19,6 +19,11 @@
 //   3. Each Gaussian is bound to its nearest bone among the parts not ruled out; `ruled_out`
 //      keeps, per Gaussian, the parts it must not follow, so that smooth weights do not blend
 //      into them at a joint (skin_weights.h).
+//   4. Props: a surface patch (step 2) of which at least prop_min_share (and kMinProp) lie
+//      farther than prop_gap_m from every modelled body surface, within prop_touch_m of a
+//      hand's bones, at most prop_max_extent_m across and reaching more than 1.25 palm lengths
+//      from the wrist, is something held: its unexplained Gaussians and those bound to the
+//      hand become a detected attachment (attachment.h), rigid with that hand.
 // Attachments (attachment.h) bind chosen Gaussians rigidly to a joint on top of this.
 // A cloud with too few flat Gaussians (min_flat_fraction; e.g. all isotropic) has no normals to
 // use: nearest-bone binding is returned and normals_used says so.
@@ -31,6 +36,7 @@
 
 #include "splatrig/core/gaussian_cloud.h"
 #include "splatrig/core/status.h"
+#include "splatrig/rig/attachment.h"
 #include "splatrig/rig/binding.h"
 #include "splatrig/rig/body_regions.h"
 #include "splatrig/rig/skeleton.h"
@@ -51,18 +57,25 @@ struct ContactBindOptions {
   float patch_share = 0.8f;  // (0.5, 1]
   float min_flat_fraction = 0.2f;
   std::size_t max_fit_samples = 250000;  // the models are fitted from at most this many
+  bool detect_props = true;              // step 4
+  float prop_gap_m = 0.03f;
+  float prop_touch_m = 0.06f;
+  float prop_min_share = 0.2f;
+  float prop_max_extent_m = 0.6f;
   int thread_count = 0;
 };
 
 inline constexpr std::size_t kMinPatch = 50;
+inline constexpr std::size_t kMinProp = 100;
 
 struct ContactBinding {
   Binding binding;
   // [N] bit region_bit(p): part p was ruled out for this Gaussian; kRigidBit: attached rigidly.
   std::vector<std::uint8_t> ruled_out;
-  std::size_t changed = 0;   // bound to another body part than nearest-bone binding would
-  std::size_t by_model = 0;  // ... of which by the part model (step 1)
-  std::size_t by_patch = 0;  // ... moved by a surface patch's vote (step 2)
+  std::size_t changed = 0;        // bound to another body part than nearest-bone binding would
+  std::size_t by_model = 0;       // ... of which by the part model (step 1)
+  std::size_t by_patch = 0;       // ... moved by a surface patch's vote (step 2)
+  std::vector<Attachment> props;  // detected (step 4), applied to binding and ruled_out
   bool normals_used = true;
   double flat_fraction = 0;  // Gaussians with a usable normal
   double scale = 1;          // the skeleton's height / 1.75 m

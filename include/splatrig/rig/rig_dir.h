@@ -19,9 +19,10 @@
 #include "splatrig/core/gaussian_cloud.h"
 #include "splatrig/core/status.h"
 #include "splatrig/core/transform.h"
+#include "splatrig/rig/attachment.h"
 #include "splatrig/rig/binding.h"
-#include "splatrig/rig/skin_weights.h"
 #include "splatrig/rig/skeleton.h"
+#include "splatrig/rig/skin_weights.h"
 
 namespace splatrig::rig {
 
@@ -36,6 +37,10 @@ struct RigData {
   // of attachments (contact_binding.h), which smooth_weights() needs; empty after a plain
   // nearest-bone binding or when read back.
   std::vector<std::uint8_t> ruled_out;
+  // Gaussians attached rigidly to joints (attachment.h), recorded in rig.json "attachments":
+  // {"kind", "joint", "joint_name", "gaussians", and "attach" (the --attach text) for spheres
+  // and boxes, "indices" (and "source") for index lists and detected props}. Not read back.
+  std::vector<Attachment> attachments;
 };
 
 // Writes the four files into dir (created if missing; existing files replaced). Each file is

@@ -50,9 +50,9 @@ inline constexpr int kMaxBonesPerGaussian = 4;
 // bone. An unbound Gaussian (stays put when posed): every bone kUnbound, every weight 0.
 struct SkinWeights {
   BoneSet bone_set = kDefaultBoneSet;
-  std::uint32_t bone_count = 0;                                           // bones_of(set).size()
-  std::vector<std::array<std::uint16_t, kMaxBonesPerGaussian>> bone;     // [N, 4]
-  std::vector<std::array<float, kMaxBonesPerGaussian>> weight;           // [N, 4]
+  std::uint32_t bone_count = 0;                                       // bones_of(set).size()
+  std::vector<std::array<std::uint16_t, kMaxBonesPerGaussian>> bone;  // [N, 4]
+  std::vector<std::array<float, kMaxBonesPerGaussian>> weight;        // [N, 4]
 
   std::size_t size() const { return bone.size(); }
   bool is_unbound(std::size_t i) const { return bone[i][0] == kUnbound; }
@@ -90,7 +90,8 @@ struct SmoothWeightOptions {
 // usage_error when pos is not [N, 3], the sizes disagree, the binding is invalid, a position is
 // not finite, or an option is out of range.
 Result<SkinWeights> smooth_weights(std::span<const float> pos, const Binding& hard,
-                                   const Skeleton& skeleton, const SmoothWeightOptions& options = {},
+                                   const Skeleton& skeleton,
+                                   const SmoothWeightOptions& options = {},
                                    std::span<const std::uint8_t> ruled_out = {});
 
 // Bone thickness r per bone ([bone_count]): median segment distance of its hard-bound Gaussians,

@@ -1,0 +1,229 @@
+// Attachments: parsing, the bone a joint's Gaussians follow, applying them (attachment.h).
+#include "splatrig/rig/attachment.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "splatrig/rig/contact_binding.h"
+#include "splatrig/rig/skeleton.h"
+
+namespace splatrig::rig {
+
+namespace {
+
+std::string quoted(std::string_view s) {
+  return "'" + std::string(s) + "'";
+}
+
+bool parse_double(std::string_view t, double& v) {
+  while (!t.empty() && t.front() == ' ') t.remove_prefix(1);
+  while (!t.empty() && t.back() == ' ') t.remove_suffix(1);
+  if (t.empty()) return false;
+  const std::string s(t);
+  char* end = nullptr;
+  v = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size();
+}
+
+Result<int> parse_joint(std::string_view t, std::string_view spec) {
+  int id = -1;
+  const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), id);
+  if (ec == std::errc() && p == t.data() + t.size()) {
+    if (id < 0 || id >= kRigJointCount)
+      return usage_error("--attach " + quoted(spec) + ": joint " + std::string(t) +
+                         " is outside 0..34");
+    return id;
+  }
+  if (const std::optional<int> j = joint_from_name(t)) return *j;
+  return usage_error("--attach " + quoted(spec) + ": unknown joint " + quoted(t) +
+                     " (an id 0..34 or a name such as right_wrist)");
+}
+
+Result<std::vector<std::uint32_t>> read_indices(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return unreadable_error("cannot open the index file").with_file(path);
+  std::vector<std::uint32_t> out;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (const std::size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream words(line);
+    std::string w;
+    while (words >> w) {
+      unsigned long long v = 0;
+      const auto [p, ec] = std::from_chars(w.data(), w.data() + w.size(), v);
+      if (ec != std::errc() || p != w.data() + w.size() || v > 0xFFFFFFFEull)
+        return format_error("line " + std::to_string(line_no) + ": " + quoted(w) +
+                            " is not a Gaussian index")
+            .with_file(path);
+      out.push_back(static_cast<std::uint32_t>(v));
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+bool selects(const Attachment& a, const float* p) {
+  switch (a.kind) {
+    case Attachment::Kind::kSphere: {
+      double d2 = 0;
+      for (std::size_t c = 0; c < 3; ++c) d2 += (p[c] - a.sphere[c]) * (p[c] - a.sphere[c]);
+      return d2 <= a.sphere[3] * a.sphere[3];
+    }
+    case Attachment::Kind::kBox:
+      for (std::size_t c = 0; c < 3; ++c)
+        if (p[c] < a.box[c] || p[c] > a.box[c + 3]) return false;
+      return true;
+    default:
+      return false;
+  }
+}
+
+}  // namespace
+
+Result<Attachment> parse_attachment(std::string_view spec) {
+  const std::size_t colon = spec.rfind(':');
+  if (colon == std::string_view::npos || colon == 0 || colon + 1 == spec.size())
+    return usage_error("--attach " + quoted(spec) +
+                       ": expected SELECTION:JOINT (x,y,z,r or x0,y0,z0,x1,y1,z1 or FILE)");
+  Result<int> joint = parse_joint(spec.substr(colon + 1), spec);
+  if (!joint) return joint.status();
+  const std::string_view sel = spec.substr(0, colon);
+  Attachment a;
+  a.joint = *joint;
+  std::vector<double> v;
+  bool numbers = true;
+  for (std::size_t start = 0; start <= sel.size();) {
+    const std::size_t comma = std::min(sel.find(',', start), sel.size());
+    double x = 0;
+    if (!parse_double(sel.substr(start, comma - start), x)) {
+      numbers = false;
+      break;
+    }
+    v.push_back(x);
+    start = comma + 1;
+  }
+  if (!numbers) {
+    a.kind = Attachment::Kind::kIndices;
+    a.source = std::string(sel);
+    Result<std::vector<std::uint32_t>> idx = read_indices(a.source);
+    if (!idx) return idx.status();
+    a.indices = std::move(*idx);
+    return a;
+  }
+  for (double x : v)
+    if (!std::isfinite(x)) return usage_error("--attach " + quoted(spec) + ": not a finite number");
+  if (v.size() == 4) {
+    if (!(v[3] > 0)) return usage_error("--attach " + quoted(spec) + ": the radius must be > 0");
+    a.kind = Attachment::Kind::kSphere;
+    std::copy(v.begin(), v.end(), a.sphere.begin());
+    return a;
+  }
+  if (v.size() == 6) {
+    a.kind = Attachment::Kind::kBox;
+    for (std::size_t c = 0; c < 3; ++c) {
+      a.box[c] = std::min(v[c], v[c + 3]);
+      a.box[c + 3] = std::max(v[c], v[c + 3]);
+      if (!(a.box[c + 3] > a.box[c]))
+        return usage_error("--attach " + quoted(spec) + ": the box has no volume");
+    }
+    return a;
+  }
+  return usage_error("--attach " + quoted(spec) + ": " + std::to_string(v.size()) +
+                     " numbers; a sphere takes 4 (x,y,z,r), a box 6 (x0,y0,z0,x1,y1,z1)");
+}
+
+std::string attachment_spec(const Attachment& a, const std::string& index_file) {
+  std::string out;
+  char buf[64];
+  const auto num = [&](double x) {
+    std::snprintf(buf, sizeof buf, "%.9g", x);
+    if (!out.empty()) out += ",";
+    out += buf;
+  };
+  switch (a.kind) {
+    case Attachment::Kind::kSphere:
+      for (double x : a.sphere) num(x);
+      break;
+    case Attachment::Kind::kBox:
+      for (double x : a.box) num(x);
+      break;
+    default:
+      out = index_file.empty() ? a.source : index_file;
+      break;
+  }
+  return out + ":" + joint_name(a.joint);
+}
+
+std::vector<std::uint32_t> selected_gaussians(const Attachment& a, const GaussianCloud& cloud) {
+  std::vector<std::uint32_t> out;
+  if (a.kind == Attachment::Kind::kIndices || a.kind == Attachment::Kind::kDetected) {
+    for (const std::uint32_t i : a.indices)
+      if (i < cloud.size()) out.push_back(i);
+    return out;
+  }
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (selects(a, &cloud.pos[3 * i])) out.push_back(static_cast<std::uint32_t>(i));
+  return out;
+}
+
+int attachment_bone(int joint, BoneSet set) {
+  const std::span<const JointPair> bones = bones_of(set);
+  const JointTree& tree = joint_tree();
+  for (int j = joint; j >= 0; j = tree.parent[static_cast<std::size_t>(j)])
+    for (std::size_t k = 0; k < bones.size(); ++k)
+      if (bone_carrier(bones[k]) == j) return static_cast<int>(k);
+  return -1;
+}
+
+Status apply_attachments(std::vector<Attachment>& attachments, const GaussianCloud& cloud,
+                         Binding& binding, std::vector<std::uint8_t>& ruled_out) {
+  const std::size_t n = cloud.size();
+  if (binding.size() != n) return usage_error("attachments: the binding and the cloud differ");
+  if (ruled_out.empty()) ruled_out.assign(n, 0);
+  if (ruled_out.size() != n) return usage_error("attachments: the ruled-out mask is not [N]");
+  std::vector<std::int32_t> owner(n, -1);
+  for (std::size_t k = 0; k < attachments.size(); ++k) {
+    Attachment& a = attachments[k];
+    const int bone = attachment_bone(a.joint, binding.bone_set);
+    if (bone < 0)
+      return usage_error("--attach: joint " + std::string(joint_name(a.joint)) +
+                         " has no bone to follow");
+    const std::string label = "--attach " + quoted(attachment_spec(a));
+    std::size_t count = 0;
+    const auto take = [&](std::size_t i) -> Status {
+      if (owner[i] >= 0)
+        return usage_error(label + ": overlaps attachment " + std::to_string(owner[i] + 1) +
+                           " (both select Gaussian " + std::to_string(i) + ")");
+      owner[i] = static_cast<std::int32_t>(k);
+      binding.bone[i] = static_cast<std::uint16_t>(bone);
+      ruled_out[i] = kRigidBit;
+      ++count;
+      return Status::ok();
+    };
+    if (a.kind == Attachment::Kind::kIndices || a.kind == Attachment::Kind::kDetected) {
+      for (const std::uint32_t i : a.indices) {
+        if (i >= n)
+          return usage_error(label + ": Gaussian index " + std::to_string(i) +
+                             " is not below the avatar's " + std::to_string(n));
+        if (Status s = take(i); !s) return s;
+      }
+    } else {
+      for (std::size_t i = 0; i < n; ++i)
+        if (selects(a, &cloud.pos[3 * i]))
+          if (Status s = take(i); !s) return s;
+    }
+    if (count == 0) return usage_error(label + ": selects no Gaussian");
+    a.gaussians = count;
+  }
+  return Status::ok();
+}
+
+}  // namespace splatrig::rig
