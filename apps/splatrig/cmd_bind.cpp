@@ -149,6 +149,10 @@ int run_bind(const BindArgs& a) {
       weight_pictures(r, a.seg_size, a.threads);
   if (!images) return report(images.status());
   images->emplace_back("segmentation.png", render::to_image(frame));
+  Result<std::vector<std::pair<std::string, io::Image>>> views =
+      binding_pictures(r, "", a.seg_size, a.threads);
+  if (!views) return report(views.status());
+  for (auto& v : *views) images->push_back(std::move(v));
   if (Status s = write_rig_dir_all_or_nothing(r, a.output, *images); !s) return report(s);
   if (a.json)
     std::printf("%s\n",

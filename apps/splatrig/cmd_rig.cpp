@@ -156,6 +156,9 @@ int run_rig(const RigArgs& a) {
   Result<std::vector<autorig::NamedImage>> weight_images = weight_pictures(r->rig, 512, a.threads);
   if (!weight_images) return report(weight_images.status());
   for (auto& w : *weight_images) images->push_back(std::move(w));
+  Result<std::vector<autorig::NamedImage>> views = binding_pictures(r->rig, "report/", 512, a.threads);
+  if (!views) return report(views.status());
+  for (auto& v : *views) images->push_back(std::move(v));
   std::vector<std::pair<std::string, std::string>> texts = {
       {"report/report.html", autorig::report_html(*r, *images, a.avatar)},
       {"report/rig_report.json", autorig::report_json(*r, a.avatar)}};

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <system_error>
 
+#include "splatrig/core/sh.h"
 #include "splatrig/io/file_bytes.h"
 #include "splatrig/render/renderer.h"
 
@@ -95,6 +96,54 @@ Result<std::vector<std::pair<std::string, io::Image>>> weight_pictures(const rig
     out.emplace_back(std::string("weights_") + rig::joint_name(joint) + ".png",
                      render::to_image(frame));
   }
+  return out;
+}
+
+Result<std::vector<std::pair<std::string, io::Image>>> binding_pictures(const rig::RigData& rig,
+                                                                        const std::string& prefix,
+                                                                        int height, int threads) {
+  std::vector<std::pair<std::string, io::Image>> out;
+  render::RenderOptions ro;
+  ro.thread_count = threads;
+  render::Renderer renderer;
+  render::Frame frame;
+  const int width = height * 3 / 4;
+  GaussianCloud painted = rig.avatar;
+  if (Status s = rig::paint_segmentation(painted, rig.binding); !s) return s;
+  for (const auto& [name, yaw] : {std::pair<const char*, double>{"segmentation_side.png", 90.0},
+                                  {"segmentation_back.png", 180.0}}) {
+    if (Status s = renderer.render(painted, rest_camera(rig.avatar, width, height, yaw), ro, &frame);
+        !s)
+      return s;
+    out.emplace_back(prefix + name, render::to_image(frame));
+  }
+  // contact.png: three views side by side.
+  painted = rig.avatar;
+  for (std::size_t i = 0; i < painted.size(); ++i) {
+    const std::uint8_t m = rig.ruled_out.empty() ? 0 : rig.ruled_out[i];
+    const std::array<float, 3> rgb = (m & rig::kRigidBit) ? std::array<float, 3>{0.9f, 0.2f, 0.9f}
+                                     : m != 0 ? std::array<float, 3>{1.0f, 0.55f, 0.1f}
+                                              : std::array<float, 3>{0.55f, 0.55f, 0.55f};
+    for (std::size_t c = 0; c < 3; ++c)
+      painted.sh_dc[3 * i + c] = static_cast<float>((rgb[c] - 0.5) / kShC0);
+  }
+  std::fill(painted.sh_rest.begin(), painted.sh_rest.end(), 0.0f);
+  io::Image sheet;
+  sheet.width = 3 * width;
+  sheet.height = height;
+  sheet.channels = 3;
+  sheet.pixels.assign(static_cast<std::size_t>(sheet.width) * height * 3, 0);
+  int slot = 0;
+  for (const double yaw : {0.0, 90.0, 180.0}) {
+    if (Status s = renderer.render(painted, rest_camera(rig.avatar, width, height, yaw), ro, &frame);
+        !s)
+      return s;
+    const io::Image img = render::to_image(frame);
+    for (int y = 0; y < height; ++y)
+      std::copy(img.row(y), img.row(y) + width * 3, sheet.row(y) + slot * width * 3);
+    ++slot;
+  }
+  out.emplace_back(prefix + "contact.png", std::move(sheet));
   return out;
 }
 

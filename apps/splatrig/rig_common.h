@@ -74,6 +74,15 @@ Status add_skin_weights(rig::RigData& rig, const std::string& weights_option, in
 Result<std::vector<std::pair<std::string, io::Image>>> weight_pictures(const rig::RigData& rig,
                                                                        int height, int threads);
 
+// Pictures of what moves with what, `height` pixels high (width 3/4 per view), named with
+// `prefix` ("" for bind, "report/" for rig): segmentation_side.png and segmentation_back.png
+// (bone colours as segmentation.png, from the avatar's left and from behind) and contact.png
+// (front | left | back: orange where contact-aware binding ruled a touching body region out,
+// magenta for Gaussians attached rigidly to a joint, grey elsewhere).
+Result<std::vector<std::pair<std::string, io::Image>>> binding_pictures(const rig::RigData& rig,
+                                                                        const std::string& prefix,
+                                                                        int height, int threads);
+
 // Poses a copy of the rest avatar: hard (the binding, rig/pose.h), or linear-blend /
 // dual-quaternion skinning with the rig's weights (rig/skinning.h). Without weights every mode
 // is the hard binding. posed: resized and overwritten.

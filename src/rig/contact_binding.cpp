@@ -27,6 +27,9 @@ constexpr std::uint8_t kNoPart = 0xFF;
 constexpr float kCostReach = 0.25f;  // a part counts for a Gaussian within this of its bones
 constexpr float kFlatRatioLog = -0.916290732f;  // log(0.4)
 constexpr float kCutDiskThickness = 1.6f;       // cut disk radius, in root-bone thicknesses
+constexpr float kSkinAreaM2 = 1.9f;  // a 1.75 m person's skin
+constexpr double kClosedArmDeg = 40.0;          // an arm this near straight down closes the armpit
+constexpr float kSeamAlongLimb = 0.25f;         // a seam lies around the limb's first quarter
 constexpr double kPropBeyondHand = 1.25;  // a prop reaches this many palm lengths from the wrist
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
@@ -58,13 +61,38 @@ struct Decider {
   std::span<const std::uint8_t> flat;
   std::array<Eigen::Vector3d, kRigJointCount> rest;
   float cost_reach = kCostReach, margin = 0.01f, junction = 0.08f;
+  // Per region the limb's root bone (the attachment joint to the next joint down: upper arm,
+  // thigh), -1 for the torso and head.
+  std::array<int, kBodyRegionCount> root_bone{-1, -1, -1, -1, -1, -1};
+  // Per region: an arm hanging within kClosedArmDeg of straight down beside the torso closes
+  // its armpit; the skin there touches rather than joins, so it does not blend either.
+  std::array<bool, kBodyRegionCount> closed{};
+
+  // Near the joint where a limb meets the torso and around the limb's root, not alongside the
+  // limb: a seam of skin there, not a contact (false for two limbs, which never meet).
+  bool seam(const float* p, BodyRegion a, BodyRegion b) const {
+    if (a != BodyRegion::kTorso && b != BodyRegion::kTorso) return false;
+    const BodyRegion limb = a == BodyRegion::kTorso ? b : a;
+    const int joint = attachment_joint(limb);
+    if (joint < 0) return false;
+    const Eigen::Vector3d& j = rest[static_cast<std::size_t>(joint)];
+    const double dx = p[0] - j.x(), dy = p[1] - j.y(), dz = p[2] - j.z();
+    if (dx * dx + dy * dy + dz * dz > 4.0 * static_cast<double>(junction) * junction) return false;
+    const int k = root_bone[static_cast<std::size_t>(limb)];
+    if (k < 0) return true;
+    if (closed[static_cast<std::size_t>(limb)]) return false;  // an armpit closed by the arm
+    const detail::LocalCoords c =
+        detail::local_coords(model.frame[static_cast<std::size_t>(k)], p, nullptr);
+    return c.t < kSeamAlongLimb;
+  }
 
   // The part-model decision for Gaussian i, nearest bone `nearest`: writes the bone and the
-  // ruled-out mask.
+  // mask of the regions it must not blend into (ruled out, but for seam()s).
   void decide(std::size_t i, std::uint16_t nearest, std::uint16_t& bone,
-              std::uint8_t& ruled) const {
+              std::uint8_t& touching) const {
     bone = nearest;
-    ruled = 0;
+    touching = 0;
+    std::uint8_t ruled = 0;
     if (nearest == kUnbound) return;
     const float* p = &pos[3 * i];
     const float* n = flat[i] ? &normal[3 * i] : nullptr;
@@ -86,13 +114,22 @@ struct Decider {
         const BodyRegion a = kRivals[x], b = kRivals[y];
         const float ca = cost[static_cast<std::size_t>(a)], cb = cost[static_cast<std::size_t>(b)];
         if (!std::isfinite(ca) || !std::isfinite(cb)) continue;
-        if (a == BodyRegion::kTorso) {  // where the limb meets the torso, the joint decides
+        // Where a limb meets the torso the joint decides. A little farther out the binding may
+        // change, but around the limb's root the weights still blend across the joint (seam()).
+        if (a == BodyRegion::kTorso) {
           const Eigen::Vector3d& j = rest[static_cast<std::size_t>(attachment_joint(b))];
           const double dx = p[0] - j.x(), dy = p[1] - j.y(), dz = p[2] - j.z();
           if (dx * dx + dy * dy + dz * dz <= static_cast<double>(junction) * junction) continue;
         }
-        if (cb - ca > margin) ruled |= region_bit(b);
-        if (ca - cb > margin) ruled |= region_bit(a);
+        const bool on_seam = seam(p, a, b);
+        if (cb - ca > margin) {
+          ruled |= region_bit(b);
+          if (!on_seam) touching |= region_bit(b);
+        }
+        if (ca - cb > margin) {
+          ruled |= region_bit(a);
+          if (!on_seam) touching |= region_bit(a);
+        }
       }
     if (ruled == 0) return;
     float best = std::numeric_limits<float>::infinity();
@@ -106,7 +143,7 @@ struct Decider {
       }
     }
     if (best_k < 0) {  // every part ruled out: keep the nearest bone
-      ruled = 0;
+      touching = 0;
       return;
     }
     bone = static_cast<std::uint16_t>(best_k);
@@ -352,6 +389,22 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
                   kCostReach * scale,
                   o.margin_m * scale,
                   o.junction_m * scale};
+  {
+    const std::span<const JointPair> bones = bones_of(set);
+    for (const int j : {11, 12, 23, 24})
+      for (std::size_t k = 0; k < bones.size(); ++k)
+        if ((bones[k].a == j && bones[k].b == j + 2) || (bones[k].b == j && bones[k].a == j + 2))
+          decider.root_bone[static_cast<std::size_t>(body_region_of_joint(j))] =
+              static_cast<int>(k);
+    const Eigen::Vector3d down = (rest[kPelvis] - rest[kNeck]).normalized();  // neck to pelvis
+    for (const int j : {11, 12}) {
+      const Eigen::Vector3d arm =
+          (rest[static_cast<std::size_t>(j + 2)] - rest[static_cast<std::size_t>(j)]).normalized();
+      decider.closed[static_cast<std::size_t>(body_region_of_joint(j))] =
+          arm.allFinite() && down.allFinite() &&
+          arm.dot(down) > std::cos(kClosedArmDeg * 3.14159265358979 / 180.0);
+    }
+  }
 
   // Fitting samples: every stride-th Gaussian, bound ones only.
   const std::size_t stride = (n + o.max_fit_samples - 1) / o.max_fit_samples;
@@ -391,8 +444,11 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
     if (!thickness) return thickness.status();
     const std::vector<detail::CutDisk> cuts = cut_disks(model, set, rest, *thickness);
     detail::SurfaceGraphOptions go;
-    go.radius_m = 0.015f * scale;
-    go.plane_tolerance_m = 0.0015f * scale;
+    // Neighbours within about 3.5 sample spacings (a person's skin is about 1.9 m^2 at 1.75 m):
+    // 1.5 cm at 100k Gaussians, less for denser clouds, so that a neighbourhood stays ~10-30.
+    const float spacing = std::sqrt(kSkinAreaM2 * scale * scale / static_cast<float>(n));
+    go.radius_m = std::min(0.015f * scale, 3.5f * spacing);
+    go.plane_tolerance_m = 0.1f * go.radius_m;
     go.thread_count = o.thread_count;
     const std::vector<std::uint32_t> comp =
         detail::surface_components(cloud.pos, normal, flat, cuts, go);
@@ -435,8 +491,9 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
       const std::uint16_t bone = decider.nearest_of_part(i, to);
       if (bone == kUnbound) continue;
       out.binding.bone[i] = bone;
-      out.ruled_out[i] =
-          static_cast<std::uint8_t>((out.ruled_out[i] | region_bit(from)) & ~region_bit(to));
+      std::uint8_t mask = out.ruled_out[i] & static_cast<std::uint8_t>(~region_bit(to));
+      if (!decider.seam(&cloud.pos[3 * i], from, to)) mask |= region_bit(from);
+      out.ruled_out[i] = mask;
       ++out.by_patch;
     }
     if (o.detect_props) {

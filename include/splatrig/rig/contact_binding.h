@@ -17,8 +17,11 @@
 //      few joins. In a patch of at least kMinPatch Gaussians where one part holds at least
 //      patch_share, the Gaussians of its rival parts go to it.
 //   3. Each Gaussian is bound to its nearest bone among the parts not ruled out; `ruled_out`
-//      keeps, per Gaussian, the parts it must not follow, so that smooth weights do not blend
-//      into them at a joint (skin_weights.h).
+//      keeps, per Gaussian, the ruled-out parts, so that smooth weights do not blend into them
+//      at a joint (skin_weights.h). Not on a seam: within twice junction_m of where a limb
+//      meets the torso, around the limb's first quarter, the skin joins and still blends,
+//      unless the limb is an arm hanging within 40 degrees of straight down (its armpit is
+//      closed: skin there touches). Wherever nothing is ruled out, weights are as before.
 //   4. Props: a surface patch (step 2) of which at least prop_min_share (and kMinProp) lie
 //      farther than prop_gap_m from every modelled body surface, within prop_touch_m of a
 //      hand's bones, at most prop_max_extent_m across and reaching more than 1.25 palm lengths
@@ -70,7 +73,8 @@ inline constexpr std::size_t kMinProp = 100;
 
 struct ContactBinding {
   Binding binding;
-  // [N] bit region_bit(p): part p was ruled out for this Gaussian; kRigidBit: attached rigidly.
+  // [N] bit region_bit(p): region p was ruled out and the Gaussian must not blend into it
+  // (see 3.); kRigidBit: attached rigidly.
   std::vector<std::uint8_t> ruled_out;
   std::size_t changed = 0;        // bound to another body part than nearest-bone binding would
   std::size_t by_model = 0;       // ... of which by the part model (step 1)
