@@ -15,8 +15,14 @@ namespace splatrig::rig {
 
 namespace {
 
+// Built by appending: GCC 12 warns (-Wrestrict, a false positive) on "'" + std::string(s).
 std::string quoted(std::string_view s) {
-  return "'" + std::string(s) + "'";
+  std::string out;
+  out.reserve(s.size() + 2);
+  out.push_back('\'');
+  out.append(s);
+  out.push_back('\'');
+  return out;
 }
 
 bool parse_double(std::string_view t, double& v) {
@@ -43,33 +49,6 @@ Result<int> parse_joint(std::string_view t, std::string_view spec) {
                      " (an id 0..34 or a name such as right_wrist)");
 }
 
-Result<std::vector<std::uint32_t>> read_indices(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return unreadable_error("cannot open the index file").with_file(path);
-  std::vector<std::uint32_t> out;
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (const std::size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream words(line);
-    std::string w;
-    while (words >> w) {
-      unsigned long long v = 0;
-      const auto [p, ec] = std::from_chars(w.data(), w.data() + w.size(), v);
-      if (ec != std::errc() || p != w.data() + w.size() || v > 0xFFFFFFFEull)
-        return format_error("line " + std::to_string(line_no) + ": " + quoted(w) +
-                            " is not a Gaussian index")
-            .with_file(path);
-      out.push_back(static_cast<std::uint32_t>(v));
-    }
-  }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
-}
-
 bool selects(const Attachment& a, const float* p) {
   switch (a.kind) {
     case Attachment::Kind::kSphere: {
@@ -87,6 +66,47 @@ bool selects(const Attachment& a, const float* p) {
 }
 
 }  // namespace
+
+Result<std::vector<std::uint32_t>> parse_attachment_indices(std::string_view text,
+                                                            const std::string& source_name) {
+  std::vector<std::uint32_t> out;
+  int line_no = 0;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(start, end - start);
+    start = end + 1;
+    ++line_no;
+    if (const std::size_t hash = line.find('#'); hash != std::string_view::npos)
+      line = line.substr(0, hash);
+    std::size_t p = 0;
+    while (p < line.size()) {
+      const char c = line[p];
+      if (c == ' ' || c == '\t' || c == ',' || c == '\r') {
+        ++p;
+        continue;
+      }
+      std::size_t q = p;
+      while (q < line.size() && line[q] != ' ' && line[q] != '\t' && line[q] != ',' &&
+             line[q] != '\r')
+        ++q;
+      const std::string_view w = line.substr(p, q - p);
+      p = q;
+      unsigned long long v = 0;
+      const auto [at, ec] = std::from_chars(w.data(), w.data() + w.size(), v);
+      if (ec != std::errc() || at != w.data() + w.size() || v > 0xFFFFFFFEull)
+        return format_error("line " + std::to_string(line_no) + ": " +
+                            quoted(w.substr(0, std::min<std::size_t>(w.size(), 40))) +
+                            " is not a Gaussian index")
+            .with_file(source_name);
+      out.push_back(static_cast<std::uint32_t>(v));
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
 
 Result<Attachment> parse_attachment(std::string_view spec) {
   const std::size_t colon = spec.rfind(':');
@@ -113,7 +133,11 @@ Result<Attachment> parse_attachment(std::string_view spec) {
   if (!numbers) {
     a.kind = Attachment::Kind::kIndices;
     a.source = std::string(sel);
-    Result<std::vector<std::uint32_t>> idx = read_indices(a.source);
+    std::ifstream in(a.source, std::ios::binary);
+    if (!in) return unreadable_error("cannot open the index file").with_file(a.source);
+    std::ostringstream text;
+    text << in.rdbuf();
+    Result<std::vector<std::uint32_t>> idx = parse_attachment_indices(text.str(), a.source);
     if (!idx) return idx.status();
     a.indices = std::move(*idx);
     return a;

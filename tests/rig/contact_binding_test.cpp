@@ -185,10 +185,12 @@ TEST(ContactBinding, SameBytesForEveryThreadCount) {
   std::size_t checked = 0;
   for (std::size_t i = 0; i < w->size(); ++i) {
     if (one->ruled_out[i] == 0 || w->is_unbound(i)) continue;
-    for (int k = 0; k < kMaxBonesPerGaussian; ++k)
-      if (w->weight[i][k] > 0)
+    for (int k = 0; k < kMaxBonesPerGaussian; ++k) {
+      if (w->weight[i][k] > 0) {
         EXPECT_EQ(one->ruled_out[i] & region_bit(body_region_of_bone(bones[w->bone[i][k]])), 0)
             << i;
+      }
+    }
     ++checked;
   }
   EXPECT_GT(checked, 100u);

@@ -45,6 +45,11 @@ struct Attachment {
 // token that is not an index.
 Result<Attachment> parse_attachment(std::string_view spec);
 
+// An index list's text (above; untrusted input): sorted, unique indices. kBadFormat naming
+// source_name and the line for a token that is not an index in 0..2^32-2.
+Result<std::vector<std::uint32_t>> parse_attachment_indices(std::string_view text,
+                                                            const std::string& source_name);
+
 // The specification text that parse_attachment() reads back (an index list as FILE:JOINT with
 // the given file name).
 std::string attachment_spec(const Attachment& a, const std::string& index_file = "");
