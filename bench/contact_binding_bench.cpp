@@ -4,35 +4,18 @@
 // binding and the part models ("model_ms"), the surface patches and props ("patch_ms").
 #include <benchmark/benchmark.h>
 
-#include "splatrig/core/synthetic_human.h"
 #include "splatrig/rig/contact_binding.h"
 #include "splatrig/rig/skin_weights.h"
+#include "synthetic_person.h"
 
 namespace {
 
 using namespace splatrig;
 using namespace splatrig::rig;
 
-struct Input {
-  SyntheticHuman human;
-  Skeleton skeleton;
-};
-
-const Input& input() {
-  static const Input in = [] {
-    Input v;
-    v.human = make_synthetic_human({.count = 1'000'000, .sh_degree = 0});
-    v.skeleton = Skeleton::with_mediapipe_connections();
-    for (int j = 0; j < kMediaPipeJointCount; ++j)
-      v.skeleton.position[j] = v.human.joints[j].cast<double>();
-    return v;
-  }();
-  return in;
-}
-
 // range(0) = thread count (0: all), range(1) = 1: the smooth weights too.
 void BM_ContactBinding(benchmark::State& state) {
-  const Input& in = input();
+  const bench::SyntheticPerson& in = bench::synthetic_person_1m();
   ContactBindOptions o;
   o.thread_count = static_cast<int>(state.range(0));
   double model_ms = 0, patch_ms = 0;

@@ -3,8 +3,8 @@
 // weights.bin parsing for the same 1M.
 #include <benchmark/benchmark.h>
 
-#include "splatrig/core/synthetic_human.h"
 #include "splatrig/rig/skin_weights.h"
+#include "synthetic_person.h"
 
 namespace {
 
@@ -12,18 +12,15 @@ using namespace splatrig;
 using namespace splatrig::rig;
 
 struct Input {
-  SyntheticHuman human;
-  Skeleton skeleton;
+  const SyntheticHuman& human;
+  const Skeleton& skeleton;
   Binding tree, mediapipe;
 };
 
 const Input& input() {
   static const Input in = [] {
-    Input v;
-    v.human = make_synthetic_human({.count = 1'000'000, .sh_degree = 0});
-    v.skeleton = Skeleton::with_mediapipe_connections();
-    for (int j = 0; j < kMediaPipeJointCount; ++j)
-      v.skeleton.position[j] = v.human.joints[j].cast<double>();
+    const bench::SyntheticPerson& p = bench::synthetic_person_1m();
+    Input v{p.human, p.skeleton, {}, {}};
     const auto rest = rig_joint_positions(v.skeleton);
     v.tree = *bind_gaussians(v.human.cloud.pos, bone_segments(rest, BoneSet::kTree),
                              BoneSet::kTree);

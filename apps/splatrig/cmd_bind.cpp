@@ -83,8 +83,8 @@ void print_report(const rig::RigData& r, const rig::Alignment* al,
 int run_bind(const BindArgs& a) {
   Result<rig::BoneSet> set = rig::parse_bone_set(a.bones);
   if (!set) return report(set.status());
-  if (a.binding != "contact" && a.binding != "nearest")
-    return report(usage_error("--binding '" + a.binding + "': expected contact or nearest"));
+  Result<bool> contact_aware = parse_binding_option(a.binding);
+  if (!contact_aware) return report(contact_aware.status());
   if (!(a.max_distance > 0) || !std::isfinite(a.max_distance))
     return report(usage_error("--max-distance must be a finite distance > 0 (metres)"));
 
@@ -110,25 +110,16 @@ int run_bind(const BindArgs& a) {
     if (Status s = apply_similarity(r.avatar, r.alignment, a.threads); !s) return report(s);
   }
 
+  rig::ContactBindOptions options;
+  options.contact_aware = *contact_aware;
+  options.max_distance_m = a.max_distance;
+  options.thread_count = a.threads;
+  Result<rig::ContactBinding> cb = rig::bind_contact_aware(r.avatar, r.skeleton, *set, options);
+  if (!cb) return report(cb.status());
+  r.binding = std::move(cb->binding);
+  r.ruled_out = std::move(cb->ruled_out);
   std::optional<rig::ContactBinding> contact;
-  if (a.binding == "contact") {
-    rig::ContactBindOptions options;
-    options.max_distance_m = a.max_distance;
-    options.thread_count = a.threads;
-    Result<rig::ContactBinding> cb = rig::bind_contact_aware(r.avatar, r.skeleton, *set, options);
-    if (!cb) return report(cb.status());
-    r.binding = std::move(cb->binding);
-    r.ruled_out = std::move(cb->ruled_out);
-    contact = std::move(*cb);
-  } else {
-    const auto segments = rig::bone_segments(rig::rig_joint_positions(r.skeleton), *set);
-    rig::BindOptions options;
-    options.max_distance_m = a.max_distance;
-    options.thread_count = a.threads;
-    Result<rig::Binding> binding = rig::bind_gaussians(r.avatar.pos, segments, *set, options);
-    if (!binding) return report(binding.status());
-    r.binding = std::move(*binding);
-  }
+  if (options.contact_aware) contact = std::move(*cb);
   if (Status s = add_attachments(r, contact ? contact->props : std::vector<rig::Attachment>{},
                                  std::move(*attachments));
       !s)
@@ -173,11 +164,12 @@ void add_bind_command(CLI::App& app, Action& run) {
   CLI::App* sub = app.add_subcommand(
       "bind",
       "Rig an avatar: align it to the skeleton (as `align`, unless --no-align), bind every "
-      "Gaussian to its nearest bone (distance to the bone segment; farther than --max-distance "
-      "from all bones: unbound, it stays put when posed), and write the rig directory: "
-      "avatar.ply (aligned), skeleton.json, binding.bin, rig.json, and segmentation.png (a "
-      "front render, one colour per bone, unbound grey). Prints Gaussians per bone and the "
-      "unbound count (--json: as JSON).");
+      "Gaussian to a bone (contact-aware: the body part whose surface it lies on, see "
+      "--binding; farther than --max-distance from all bones: unbound, it stays put when "
+      "posed), and write the rig directory: avatar.ply (aligned), skeleton.json, binding.bin, "
+      "rig.json, and segmentation.png (a front render, one colour per bone, unbound grey) with "
+      "its side and back views and contact.png. Prints Gaussians per bone and the unbound "
+      "count (--json: as JSON).");
   sub->add_option("AVATAR", args->avatar, "Input splat file (.ply, .compressed.ply, .splat)")
       ->required();
   sub->add_option("SKELETON", args->skeleton,
@@ -191,22 +183,7 @@ void add_bind_command(CLI::App& app, Action& run) {
                   "Bone set: tree (34 joint-tree edges with a spine, default) or mediapipe (its "
                   "35 connections)")
       ->capture_default_str();
-  sub->add_option("--binding", args->binding,
-                  "Which bone each Gaussian follows: contact (default: the body part whose "
-                  "surface it lies on, so arms resting on the torso, thighs together or a hand on "
-                  "the thigh stay apart when posed) or nearest (the nearest bone segment only)")
-      ->capture_default_str();
-  sub->add_option("--weights", args->weights,
-                  "Skin weights: smooth (default: blended across joints, weights.bin and "
-                  "weights_<joint>.png pictures) or hard (the binding only)")
-      ->capture_default_str();
-  sub->add_option("--attach", args->attach,
-                  "Bind a selection rigidly to a joint (a prop held in a hand): SELECTION:JOINT "
-                  "with SELECTION a sphere x,y,z,r or a box x0,y0,z0,x1,y1,z1 in the rig frame "
-                  "(metres), or a file of Gaussian indices (the avatar's order); JOINT an id or "
-                  "name (right_wrist). Repeatable; recorded in rig.json. A negative first number needs "
-                  "'=': --attach=-0.2,1,0.1,0.1:16")
-      ->allow_extra_args(false);
+  add_binding_options(sub, args->binding, args->attach);
   sub->add_flag("--no-align", args->no_align,
                 "Skip the alignment: the avatar is already in the skeleton's frame (e.g. `synth "
                 "--skeleton`)");

@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "exit_codes.h"
+#include "rig_common.h"
 #include "splatrig/autorig/evaluation.h"
 #include "splatrig/eval/gt_avatar.h"
 #include "splatrig/eval/skinning_eval.h"
@@ -102,9 +103,9 @@ int run_skinning_eval(const EvalArgs& a) {
         "eval: --skinning takes ground-truth avatar folders only, not RIG_DIR or --gt"));
   eval::SkinningEvalOptions o;
   o.weights.thread_count = a.threads;
-  if (a.binding != "contact" && a.binding != "nearest")
-    return report(usage_error("--binding '" + a.binding + "': expected contact or nearest"));
-  o.contact_aware = a.binding == "contact";
+  Result<bool> contact_aware = parse_binding_option(a.binding);
+  if (!contact_aware) return report(contact_aware.status());
+  o.contact_aware = *contact_aware;
   o.prop_first = a.prop_from;
   o.pictures = !a.pictures.empty();
   if (o.pictures) {

@@ -111,9 +111,9 @@ int run_rig(const RigArgs& a) {
   if (Status s = o.validate(); !s) return report(s);
   if (a.weights != "smooth" && a.weights != "hard")
     return report(usage_error("--weights '" + a.weights + "': expected smooth or hard"));
-  if (a.binding != "contact" && a.binding != "nearest")
-    return report(usage_error("--binding '" + a.binding + "': expected contact or nearest"));
-  o.contact_binding = a.binding == "contact";
+  Result<bool> contact_aware = parse_binding_option(a.binding);
+  if (!contact_aware) return report(contact_aware.status());
+  o.contact_binding = *contact_aware;
   if (Status s = check_rig_output(a.output); !s) return report(s);
   Result<std::vector<rig::Attachment>> attachments = parse_attachments(a.attach);
   if (!attachments) return report(attachments.status());
@@ -189,7 +189,7 @@ void add_rig_command(CLI::App& app, Action& run) {
       "triangulated from the K exact cameras, limb joints centred in the limb; paper: one "
       "frontal view + MediaPipe depth flattened + Procrustes on hands and feet), puts the "
       "avatar into the rig frame (+y up, +z facing, +x its left; the file's units, metres when "
-      "its height is a person's), binds every Gaussian to its nearest bone and writes the rig "
+      "its height is a person's), binds every Gaussian to a bone (contact-aware: see --binding) and writes the rig "
       "directory (avatar.ply, skeleton.json, binding.bin, rig.json with the file → rig "
       "transform, segmentation.png) plus report/: every view with its landmarks, the skeleton "
       "over front and side renders, the segmentation, report.html and rig_report.json. No "
@@ -218,17 +218,7 @@ void add_rig_command(CLI::App& app, Action& run) {
       ->capture_default_str();
   sub->add_flag("--no-center", args->no_center,
                 "Multiview: keep the triangulated limb joints (no centring in the limb)");
-  sub->add_option("--attach", args->attach,
-                  "Bind a selection rigidly to a joint (a prop held in a hand): SELECTION:JOINT "
-                  "with SELECTION a sphere x,y,z,r or a box x0,y0,z0,x1,y1,z1 in the rig frame "
-                  "(the rig's avatar.ply, metres), or a file of Gaussian indices (the avatar's "
-                  "order); JOINT an id or name. Repeatable; recorded in rig.json. A negative first "
-                  "number needs '=': --attach=-0.2,1,0.1,0.1:16")
-      ->allow_extra_args(false);
-  sub->add_option("--binding", args->binding,
-                  "Which bone each Gaussian follows: contact (default: the body part whose "
-                  "surface it lies on, right where parts touch) or nearest (nearest bone only)")
-      ->capture_default_str();
+  add_binding_options(sub, args->binding, args->attach);
   sub->add_option("--weights", args->weights,
                   "Skin weights: smooth (default; weights.bin + weights_<joint>.png) or hard")
       ->capture_default_str();

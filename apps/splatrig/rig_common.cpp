@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <system_error>
 
-#include "splatrig/core/sh.h"
 #include "splatrig/io/file_bytes.h"
 #include "splatrig/render/renderer.h"
 
@@ -124,8 +123,7 @@ Result<std::vector<std::pair<std::string, io::Image>>> binding_pictures(const ri
     const std::array<float, 3> rgb = (m & rig::kRigidBit) ? std::array<float, 3>{0.9f, 0.2f, 0.9f}
                                      : m != 0 ? std::array<float, 3>{1.0f, 0.55f, 0.1f}
                                               : std::array<float, 3>{0.55f, 0.55f, 0.55f};
-    for (std::size_t c = 0; c < 3; ++c)
-      painted.sh_dc[3 * i + c] = static_cast<float>((rgb[c] - 0.5) / kShC0);
+    rig::paint_flat_colour(painted, i, rgb);
   }
   std::fill(painted.sh_rest.begin(), painted.sh_rest.end(), 0.0f);
   io::Image sheet;
@@ -179,6 +177,27 @@ io::Image side_by_side(const io::Image& video, const io::Image& avatar, int h) {
       std::copy(avatar.row(y), avatar.row(y) + avatar.width * 3, out.row(y) + vw * 3);
   }
   return out;
+}
+
+Result<bool> parse_binding_option(const std::string& value) {
+  if (value != "contact" && value != "nearest")
+    return usage_error("--binding '" + value + "': expected contact or nearest");
+  return value == "contact";
+}
+
+void add_binding_options(CLI::App* sub, std::string& binding, std::vector<std::string>& attach) {
+  sub->add_option("--binding", binding,
+                  "Which bone each Gaussian follows: contact (default: the body part whose "
+                  "surface it lies on, so arms resting on the torso, thighs together or a hand on "
+                  "the thigh stay apart when posed) or nearest (the nearest bone segment only)")
+      ->capture_default_str();
+  sub->add_option("--attach", attach,
+                  "Bind a selection rigidly to a joint (a prop held in a hand): SELECTION:JOINT "
+                  "with SELECTION a sphere x,y,z,r or a box x0,y0,z0,x1,y1,z1 in the rig frame "
+                  "(the rig's avatar.ply, metres), or a file of Gaussian indices (the avatar's "
+                  "order); JOINT an id or name (right_wrist). Repeatable; recorded in rig.json. A "
+                  "negative first number needs '=': --attach=-0.2,1,0.1,0.1:16")
+      ->allow_extra_args(false);
 }
 
 Result<std::vector<rig::Attachment>> parse_attachments(const std::vector<std::string>& specs) {

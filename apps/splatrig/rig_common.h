@@ -2,6 +2,7 @@
 // framed on the rest avatar, rotation commands from the command line, all-or-nothing outputs.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
@@ -96,6 +97,12 @@ Status check_rig_output(const std::string& dir_text);
 // `video` (any channels, scaled to height h) on the left, `avatar` (RGB, at most h rows) on the
 // right: transfer's source frame next to the avatar, pose's hard binding next to skinning.
 io::Image side_by_side(const io::Image& video, const io::Image& avatar, int h);
+
+// --binding VALUE: true for contact (contact-aware binding), false for nearest; kUsage else.
+Result<bool> parse_binding_option(const std::string& value);
+
+// bind's and rig's --binding contact|nearest and repeatable --attach SELECTION:JOINT.
+void add_binding_options(CLI::App* sub, std::string& binding, std::vector<std::string>& attach);
 
 // Parses every --attach specification (rig/attachment.h); the first error.
 Result<std::vector<rig::Attachment>> parse_attachments(const std::vector<std::string>& specs);

@@ -283,28 +283,17 @@ Result<AutoRigResult> auto_rig(GaussianCloud cloud, const std::string& source_na
 
   t0 = Clock::now();
   progress("bind", 0, 1);
-  rig::BindOptions bo;
-  bo.thread_count = o.threads;
+  rig::ContactBindOptions co;
+  co.contact_aware = o.contact_binding;
   // 0.25 m for a person; in other units the same share of the height.
-  bo.max_distance_m = static_cast<float>(result.units == "m" ? 0.25 : 0.25 * height / 1.75);
-  if (o.contact_binding) {
-    rig::ContactBindOptions co;
-    co.max_distance_m = bo.max_distance_m;
-    co.thread_count = o.threads;
-    Result<rig::ContactBinding> cb =
-        rig::bind_contact_aware(result.rig.avatar, result.rig.skeleton, o.bones, co);
-    if (!cb) return cb.status();
-    result.rig.binding = std::move(cb->binding);
-    result.rig.ruled_out = std::move(cb->ruled_out);
-    result.contact = std::move(*cb);
-  } else {
-    const auto segments =
-        rig::bone_segments(rig::rig_joint_positions(result.rig.skeleton), o.bones);
-    Result<rig::Binding> binding =
-        rig::bind_gaussians(result.rig.avatar.pos, segments, o.bones, bo);
-    if (!binding) return binding.status();
-    result.rig.binding = std::move(*binding);
-  }
+  co.max_distance_m = static_cast<float>(result.units == "m" ? 0.25 : 0.25 * height / 1.75);
+  co.thread_count = o.threads;
+  Result<rig::ContactBinding> cb =
+      rig::bind_contact_aware(result.rig.avatar, result.rig.skeleton, o.bones, co);
+  if (!cb) return cb.status();
+  result.rig.binding = std::move(cb->binding);
+  result.rig.ruled_out = std::move(cb->ruled_out);
+  if (o.contact_binding) result.contact = std::move(*cb);
   result.timings.bind_ms = ms_since(t0);
   result.person_found = true;
   result.timings.total_ms = ms_since(t_start);

@@ -7,12 +7,12 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "splatrig/core/sh.h"
 #include "splatrig/render/camera.h"
 #include "splatrig/render/renderer.h"
 #include "splatrig/rig/binding.h"
 #include "splatrig/rig/body_regions.h"
 #include "splatrig/rig/contact_binding.h"
+#include "splatrig/rig/rig_dir.h"
 #include "splatrig/rig/skinning.h"
 
 namespace splatrig::eval {
@@ -140,8 +140,8 @@ std::vector<rig::BodyRegion> gt_regions(const GtAvatar& avatar) {
 // Paints the cloud white on the flagged Gaussians and black elsewhere, view-independent.
 void paint_mask(GaussianCloud& cloud, const std::vector<std::uint8_t>& mask) {
   for (std::size_t i = 0; i < cloud.size(); ++i)
-    for (std::size_t c = 0; c < 3; ++c)
-      cloud.sh_dc[3 * i + c] = static_cast<float>(((mask[i] ? 1.0 : 0.0) - 0.5) / kShC0);
+    rig::paint_flat_colour(cloud, i, mask[i] ? std::array<float, 3>{1, 1, 1}
+                                             : std::array<float, 3>{0, 0, 0});
   std::fill(cloud.sh_rest.begin(), cloud.sh_rest.end(), 0.0f);
 }
 
@@ -340,22 +340,13 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
   out.avatar = avatar.folder;
   out.gaussians = avatar.cloud.size();
   const auto rest = rig::rig_joint_positions(avatar.skeleton);
-  rig::ContactBinding bound;
-  if (options.contact_aware) {
-    rig::ContactBindOptions bo = options.binding;
-    bo.thread_count = threads;
-    Result<rig::ContactBinding> r =
-        rig::bind_contact_aware(avatar.cloud, avatar.skeleton, rig::kDefaultBoneSet, bo);
-    if (!r) return r.status();
-    bound = std::move(*r);
-  } else {
-    rig::BindOptions bo;
-    bo.thread_count = threads;
-    Result<rig::Binding> r = rig::bind_gaussians(
-        avatar.cloud.pos, rig::bone_segments(rest, rig::kDefaultBoneSet), rig::kDefaultBoneSet, bo);
-    if (!r) return r.status();
-    bound.binding = std::move(*r);
-  }
+  rig::ContactBindOptions bo = options.binding;
+  bo.contact_aware = options.contact_aware;
+  bo.thread_count = threads;
+  Result<rig::ContactBinding> r =
+      rig::bind_contact_aware(avatar.cloud, avatar.skeleton, rig::kDefaultBoneSet, bo);
+  if (!r) return r.status();
+  const rig::ContactBinding bound = std::move(*r);
   const rig::Binding* hard = &bound.binding;
   out.unbound = hard->unbound_count();
   out.changed = bound.changed;

@@ -232,17 +232,14 @@ Status apply_attachments(std::vector<Attachment>& attachments, const GaussianClo
       ++count;
       return Status::ok();
     };
-    if (a.kind == Attachment::Kind::kIndices || a.kind == Attachment::Kind::kDetected) {
-      for (const std::uint32_t i : a.indices) {
-        if (i >= n)
-          return usage_error(label + ": Gaussian index " + std::to_string(i) +
-                             " is not below the avatar's " + std::to_string(n));
-        if (Status s = take(i); !s) return s;
-      }
-    } else {
-      for (std::size_t i = 0; i < n; ++i)
-        if (selects(a, &cloud.pos[3 * i]))
-          if (Status s = take(i); !s) return s;
+    // An index list as given (an index past N is an error, which selected_gaussians() drops).
+    const bool listed =
+        a.kind == Attachment::Kind::kIndices || a.kind == Attachment::Kind::kDetected;
+    for (const std::uint32_t i : listed ? a.indices : selected_gaussians(a, cloud)) {
+      if (i >= n)
+        return usage_error(label + ": Gaussian index " + std::to_string(i) +
+                           " is not below the avatar's " + std::to_string(n));
+      if (Status s = take(i); !s) return s;
     }
     if (count == 0) return usage_error(label + ": selects no Gaussian");
     a.gaussians = count;

@@ -27,10 +27,13 @@ constexpr std::uint8_t kNoPart = 0xFF;
 constexpr float kCostReach = 0.25f;  // a part counts for a Gaussian within this of its bones
 constexpr float kFlatRatioLog = -0.916290732f;  // log(0.4)
 constexpr float kCutDiskThickness = 1.6f;       // cut disk radius, in root-bone thicknesses
-constexpr float kSkinAreaM2 = 1.9f;  // a 1.75 m person's skin
+constexpr float kSkinAreaM2 = 1.9f;             // a 1.75 m person's skin
 constexpr double kClosedArmDeg = 40.0;          // an arm this near straight down closes the armpit
 constexpr float kSeamAlongLimb = 0.25f;         // a seam lies around the limb's first quarter
 constexpr double kPropBeyondHand = 1.25;  // a prop reaches this many palm lengths from the wrist
+
+constexpr std::size_t kMaxBones = 40;                         // both bone sets have 34 or 35
+constexpr std::array<int, 4> kLimbJoints = {11, 12, 23, 24};  // where the limbs meet the torso
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -54,6 +57,25 @@ Status check_options(const ContactBindOptions& o) {
   return Status::ok();
 }
 
+double distance2(const float* p, const Eigen::Vector3d& j) {
+  const double dx = p[0] - j.x(), dy = p[1] - j.y(), dz = p[2] - j.z();
+  return dx * dx + dy * dy + dz * dz;
+}
+
+// For each limb joint of kLimbJoints the limb's root bone in `set` (that joint to the next one
+// down: upper arm, thigh), -1 if the set has none.
+std::array<int, 4> limb_root_bones(BoneSet set) {
+  std::array<int, 4> out{-1, -1, -1, -1};
+  const std::span<const JointPair> bones = bones_of(set);
+  for (std::size_t q = 0; q < kLimbJoints.size(); ++q) {
+    const int j = kLimbJoints[q];
+    for (std::size_t k = 0; k < bones.size() && out[q] < 0; ++k)
+      if ((bones[k].a == j && bones[k].b == j + 2) || (bones[k].b == j && bones[k].a == j + 2))
+        out[q] = static_cast<int>(k);
+  }
+  return out;
+}
+
 // Everything one Gaussian's decision needs.
 struct Decider {
   const PartModel& model;
@@ -75,9 +97,9 @@ struct Decider {
     const BodyRegion limb = a == BodyRegion::kTorso ? b : a;
     const int joint = attachment_joint(limb);
     if (joint < 0) return false;
-    const Eigen::Vector3d& j = rest[static_cast<std::size_t>(joint)];
-    const double dx = p[0] - j.x(), dy = p[1] - j.y(), dz = p[2] - j.z();
-    if (dx * dx + dy * dy + dz * dz > 4.0 * static_cast<double>(junction) * junction) return false;
+    if (distance2(p, rest[static_cast<std::size_t>(joint)]) >
+        4.0 * static_cast<double>(junction) * junction)
+      return false;
     const int k = root_bone[static_cast<std::size_t>(limb)];
     if (k < 0) return true;
     if (closed[static_cast<std::size_t>(limb)]) return false;  // an armpit closed by the arm
@@ -100,9 +122,11 @@ struct Decider {
     std::array<float, kBodyRegionCount> cost;
     cost.fill(std::numeric_limits<float>::infinity());
     const float reach2 = cost_reach * cost_reach;
+    std::array<float, kMaxBones> d2;
     for (std::size_t k = 0; k < bones; ++k) {
       const detail::BoneFrame& f = model.frame[k];
-      if (detail::segment_distance_squared(f, p) >= reach2) continue;
+      d2[k] = detail::segment_distance_squared(f, p);
+      if (d2[k] >= reach2) continue;
       float& c = cost[static_cast<std::size_t>(f.part)];
       c = std::min(c, model.surface_cost(static_cast<int>(k), p, n));
     }
@@ -116,11 +140,10 @@ struct Decider {
         if (!std::isfinite(ca) || !std::isfinite(cb)) continue;
         // Where a limb meets the torso the joint decides. A little farther out the binding may
         // change, but around the limb's root the weights still blend across the joint (seam()).
-        if (a == BodyRegion::kTorso) {
-          const Eigen::Vector3d& j = rest[static_cast<std::size_t>(attachment_joint(b))];
-          const double dx = p[0] - j.x(), dy = p[1] - j.y(), dz = p[2] - j.z();
-          if (dx * dx + dy * dy + dz * dz <= static_cast<double>(junction) * junction) continue;
-        }
+        if (a == BodyRegion::kTorso &&
+            distance2(p, rest[static_cast<std::size_t>(attachment_joint(b))]) <=
+                static_cast<double>(junction) * junction)
+          continue;
         const bool on_seam = seam(p, a, b);
         if (cb - ca > margin) {
           ruled |= region_bit(b);
@@ -132,67 +155,62 @@ struct Decider {
         }
       }
     if (ruled == 0) return;
-    float best = std::numeric_limits<float>::infinity();
-    int best_k = -1;
-    for (std::size_t k = 0; k < bones; ++k) {
-      if (ruled & region_bit(model.frame[k].part)) continue;
-      const float d2 = detail::segment_distance_squared(model.frame[k], p);
-      if (d2 < best) {
-        best = d2;
-        best_k = static_cast<int>(k);
-      }
-    }
-    if (best_k < 0) {  // every part ruled out: keep the nearest bone
+    const std::uint16_t best = nearest_allowed(d2, ruled);
+    if (best == kUnbound) {  // every part ruled out: keep the nearest bone
       touching = 0;
       return;
     }
-    bone = static_cast<std::uint16_t>(best_k);
+    bone = best;
   }
 
-  // Nearest bone of one part (kUnbound if the part has none).
-  std::uint16_t nearest_of_part(std::size_t i, BodyRegion part) const {
-    const float* p = &pos[3 * i];
+  // The bone of least squared distance d2[k] whose region is not in `excluded` (ties to the
+  // lower index); kUnbound if none.
+  std::uint16_t nearest_allowed(const std::array<float, kMaxBones>& d2,
+                                std::uint8_t excluded) const {
     float best = std::numeric_limits<float>::infinity();
     std::uint16_t best_k = kUnbound;
     for (std::size_t k = 0; k < model.frame.size(); ++k) {
-      if (model.frame[k].part != part) continue;
-      const float d2 = detail::segment_distance_squared(model.frame[k], p);
-      if (d2 < best) {
-        best = d2;
+      if (excluded & region_bit(model.frame[k].part)) continue;
+      if (d2[k] < best) {
+        best = d2[k];
         best_k = static_cast<std::uint16_t>(k);
       }
     }
     return best_k;
   }
+
+  // Nearest bone of one part (kUnbound if the part has none).
+  std::uint16_t nearest_of_part(std::size_t i, BodyRegion part) const {
+    std::array<float, kMaxBones> d2;
+    for (std::size_t k = 0; k < model.frame.size(); ++k)
+      d2[k] = detail::segment_distance_squared(model.frame[k], &pos[3 * i]);
+    return nearest_allowed(d2, static_cast<std::uint8_t>(~region_bit(part)));
+  }
 };
 
 // Cut disks where each limb meets the torso: at the attachment joint, across the limb's root
 // bone, its radius a multiple of that bone's thickness.
-std::vector<detail::CutDisk> cut_disks(const PartModel& model, BoneSet set,
+std::vector<detail::CutDisk> cut_disks(BoneSet set,
                                        const std::array<Eigen::Vector3d, kRigJointCount>& rest,
                                        const std::vector<float>& thickness) {
   std::vector<detail::CutDisk> cuts;
-  const std::span<const JointPair> bones = bones_of(set);
-  for (const int j : {11, 12, 23, 24}) {
-    const int child = j + 2;  // 13, 14, 25, 26
-    for (std::size_t k = 0; k < bones.size(); ++k) {
-      const JointPair& b = bones[k];
-      if (!((b.a == j && b.b == child) || (b.a == child && b.b == j))) continue;
-      const Eigen::Vector3d d =
-          rest[static_cast<std::size_t>(child)] - rest[static_cast<std::size_t>(j)];
-      if (d.norm() <= 0) continue;
-      detail::CutDisk c;
-      const Eigen::Vector3d u = d.normalized();
-      for (int a = 0; a < 3; ++a) {
-        c.centre[static_cast<std::size_t>(a)] =
-            static_cast<float>(rest[static_cast<std::size_t>(j)][a]);
-        c.normal[static_cast<std::size_t>(a)] = static_cast<float>(u[a]);
-      }
-      c.radius = kCutDiskThickness * thickness[k];
-      cuts.push_back(c);
+  const std::array<int, 4> roots = limb_root_bones(set);
+  for (std::size_t q = 0; q < kLimbJoints.size(); ++q) {
+    const int j = kLimbJoints[q], k = roots[q];
+    if (k < 0) continue;
+    const Eigen::Vector3d d =
+        rest[static_cast<std::size_t>(j + 2)] - rest[static_cast<std::size_t>(j)];
+    if (d.norm() <= 0) continue;
+    detail::CutDisk c;
+    const Eigen::Vector3d u = d.normalized();
+    for (int a = 0; a < 3; ++a) {
+      c.centre[static_cast<std::size_t>(a)] =
+          static_cast<float>(rest[static_cast<std::size_t>(j)][a]);
+      c.normal[static_cast<std::size_t>(a)] = static_cast<float>(u[a]);
     }
+    c.radius = kCutDiskThickness * thickness[static_cast<std::size_t>(k)];
+    cuts.push_back(c);
   }
-  (void)model;
   return cuts;
 }
 
@@ -226,13 +244,9 @@ std::vector<Attachment> detect_props(const GaussianCloud& cloud, const PartModel
         for (std::size_t i = b; i < e; ++i) {
           if (binding.bone[i] == kUnbound) continue;
           const float* p = &cloud.pos[3 * i];
-          bool near_wrist = false;
-          for (const int w : {15, 16}) {
-            const Eigen::Vector3d& j = rest[static_cast<std::size_t>(w)];
-            const double dx = p[0] - j.x(), dy = p[1] - j.y(), dz = p[2] - j.z();
-            near_wrist = near_wrist || dx * dx + dy * dy + dz * dz < static_cast<double>(reach2);
-          }
-          if (!near_wrist) continue;
+          if (!(distance2(p, rest[15]) < static_cast<double>(reach2) ||
+                distance2(p, rest[16]) < static_cast<double>(reach2)))
+            continue;
           float best = std::numeric_limits<float>::infinity();
           for (std::size_t k = 0; k < bones && best > gap; ++k) {
             if (detail::segment_distance_squared(model.frame[k], p) >= reach2) continue;
@@ -351,6 +365,9 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
   if (Status s = check_options(o); !s) return s;
   if (Status s = cloud.validate(); !s) return usage_error(s.message());
   if (Status s = skeleton.validate(); !s) return usage_error(s.message());
+  if (bones_of(set).size() > kMaxBones)
+    return usage_error("contact binding: the bone set has more than " + std::to_string(kMaxBones) +
+                       " bones");
   const std::size_t n = cloud.size();
   const auto rest = rig_joint_positions(skeleton);
   BindOptions bo;
@@ -361,7 +378,8 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
   ContactBinding out;
   out.binding = *nearest;
   out.ruled_out.assign(n, 0);
-  if (n == 0) return out;
+  out.contact_aware = o.contact_aware;
+  if (n == 0 || !o.contact_aware) return out;
 
   std::vector<float> normal;
   std::vector<std::uint8_t> flat;
@@ -379,7 +397,6 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
   detail::PartModelOptions mo;
   mo.scale = scale;
   mo.normal_weight_m = o.normal_weight_m;
-  mo.thread_count = o.thread_count;
   PartModel model = detail::make_part_model(skeleton, set, mo);
   Decider decider{model,
                   cloud.pos,
@@ -390,12 +407,9 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
                   o.margin_m * scale,
                   o.junction_m * scale};
   {
-    const std::span<const JointPair> bones = bones_of(set);
-    for (const int j : {11, 12, 23, 24})
-      for (std::size_t k = 0; k < bones.size(); ++k)
-        if ((bones[k].a == j && bones[k].b == j + 2) || (bones[k].b == j && bones[k].a == j + 2))
-          decider.root_bone[static_cast<std::size_t>(body_region_of_joint(j))] =
-              static_cast<int>(k);
+    const std::array<int, 4> roots = limb_root_bones(set);
+    for (std::size_t q = 0; q < kLimbJoints.size(); ++q)
+      decider.root_bone[static_cast<std::size_t>(body_region_of_joint(kLimbJoints[q]))] = roots[q];
     const Eigen::Vector3d down = (rest[kPelvis] - rest[kNeck]).normalized();  // neck to pelvis
     for (const int j : {11, 12}) {
       const Eigen::Vector3d arm =
@@ -442,7 +456,7 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
     const auto t1 = std::chrono::steady_clock::now();
     Result<std::vector<float>> thickness = bone_thickness(cloud.pos, *nearest, skeleton, 0.005f);
     if (!thickness) return thickness.status();
-    const std::vector<detail::CutDisk> cuts = cut_disks(model, set, rest, *thickness);
+    const std::vector<detail::CutDisk> cuts = cut_disks(set, rest, *thickness);
     detail::SurfaceGraphOptions go;
     // Neighbours within about 3.5 sample spacings (a person's skin is about 1.9 m^2 at 1.75 m):
     // 1.5 cm at 100k Gaussians, less for denser clouds, so that a neighbourhood stays ~10-30.

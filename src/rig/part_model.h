@@ -52,7 +52,6 @@ float segment_distance_squared(const BoneFrame& f, const float* p);
 struct PartModelOptions {
   float scale = 1.0f;  // lengths below are for a 1.75 m person, times scale
   float normal_weight_m = 0.02f;
-  int thread_count = 0;
 };
 
 struct PartModel {

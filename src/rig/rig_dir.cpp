@@ -265,15 +265,19 @@ std::array<float, 3> unbound_colour() {
   return {0.5f, 0.5f, 0.5f};
 }
 
+void paint_flat_colour(GaussianCloud& cloud, std::size_t i, const std::array<float, 3>& rgb) {
+  for (std::size_t c = 0; c < 3; ++c)
+    cloud.sh_dc[i * 3 + c] = static_cast<float>((rgb[c] - 0.5) / kShC0);
+}
+
 Status paint_segmentation(GaussianCloud& cloud, const Binding& binding) {
   if (Status s = cloud.validate(); !s) return usage_error(s.message());
   if (binding.size() != cloud.size())
     return usage_error("segmentation: the binding has " + std::to_string(binding.size()) +
                        " Gaussians, the cloud " + std::to_string(cloud.size()));
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const std::array<float, 3> rgb =
-        binding.bone[i] == kUnbound ? unbound_colour() : bone_colour(binding.bone[i]);
-    for (int c = 0; c < 3; ++c) cloud.sh_dc[i * 3 + c] = static_cast<float>((rgb[c] - 0.5) / kShC0);
+    paint_flat_colour(cloud, i,
+                      binding.bone[i] == kUnbound ? unbound_colour() : bone_colour(binding.bone[i]));
   }
   std::fill(cloud.sh_rest.begin(), cloud.sh_rest.end(), 0.0f);
   return {};

@@ -7,9 +7,9 @@
 #include <cmath>
 
 #include "splatrig/core/parallel_for.h"
-#include "splatrig/core/sh.h"
 #include "splatrig/rig/body_regions.h"
 #include "splatrig/rig/contact_binding.h"
+#include "splatrig/rig/rig_dir.h"
 
 namespace splatrig::rig {
 
@@ -329,9 +329,7 @@ Status paint_weight(GaussianCloud& cloud, const SkinWeights& weights, int joint)
       const std::uint16_t b = weights.bone[i][k];
       if (b < bones.size() && carried[b]) total += weights.weight[i][k];
     }
-    const std::array<float, 3> rgb = heat_colour(total);
-    for (int c = 0; c < 3; ++c)
-      cloud.sh_dc[i * 3 + c] = static_cast<float>((rgb[c] - 0.5) / kShC0);
+    paint_flat_colour(cloud, i, heat_colour(total));
   }
   std::fill(cloud.sh_rest.begin(), cloud.sh_rest.end(), 0.0f);
   return {};

@@ -15,10 +15,6 @@ constexpr std::size_t kMinPerThread = 4096;
 constexpr std::uint32_t kNone = 0xFFFFFFFFu;
 constexpr int kMaxNeighbours = 16;
 
-struct Cell {
-  std::int32_t x, y, z;
-};
-
 inline std::uint64_t cell_key(std::int32_t x, std::int32_t y, std::int32_t z) {
   // 21 bits per axis, offset so that negative coordinates stay distinct.
   const auto f = [](std::int32_t v) {

@@ -50,6 +50,9 @@ namespace splatrig::rig {
 inline constexpr std::uint8_t kRigidBit = 0x80;
 
 struct ContactBindOptions {
+  // false: nearest-bone binding only (binding.h), as `--binding nearest` asks; the result then
+  // has an all-zero ruled_out mask and nothing else.
+  bool contact_aware = true;
   float max_distance_m = 0.25f;  // > 0: farther from every bone stays unbound (binding.h)
   // Lengths below are for a person of 1.75 m; they scale with the skeleton's height.
   float margin_m = 0.01f;
@@ -80,6 +83,7 @@ struct ContactBinding {
   std::size_t by_model = 0;       // ... of which by the part model (step 1)
   std::size_t by_patch = 0;       // ... moved by a surface patch's vote (step 2)
   std::vector<Attachment> props;  // detected (step 4), applied to binding and ruled_out
+  bool contact_aware = true;      // as asked (ContactBindOptions::contact_aware)
   bool normals_used = true;
   double flat_fraction = 0;  // Gaussians with a usable normal
   double scale = 1;          // the skeleton's height / 1.75 m

@@ -57,6 +57,10 @@ Result<RigData> read_rig_dir(const std::string& dir);
 std::array<float, 3> bone_colour(std::uint32_t bone);
 std::array<float, 3> unbound_colour();
 
+// Gaussian i shows the flat colour rgb (sRGB in [0, 1]): sh_dc = (rgb - 0.5) / 0.28209479.
+// Its sh_rest is left as it is (the pictures below zero the whole array once). i < size().
+void paint_flat_colour(GaussianCloud& cloud, std::size_t i, const std::array<float, 3>& rgb);
+
 // Recolours the cloud for a segmentation render: sh_dc set so that the colour is bone_colour()
 // (f_dc = (rgb - 0.5) / 0.28209479), sh_rest zeroed (view-independent). usage_error when the
 // sizes disagree.
