@@ -1,6 +1,6 @@
 // Smooth skinning of 1M SH3 Gaussians, 4 bones each (weights 0.4 / 0.3 / 0.2 / 0.1 over random
-// tree bones, random rigid bone transforms), LBS and DQS. Target (issue 8): DQS within 4x the
-// time of a memcpy of the cloud, which is BM_Memcpy in transform_bench.cpp (the same 1M SH3
+// tree bones, random rigid bone transforms), LBS and DQS. Targets: DQS within 4x (issue 8) and
+// LBS within 3x (issue 14) the time of a memcpy of the cloud, which is BM_Memcpy in transform_bench.cpp (the same 1M SH3
 // synthetic cloud): --benchmark_filter='Skinning|Memcpy' prints both. Bytes/s are over
 // cloud.byte_size(), items/s in Gaussians, as there. BM_ShRotateQuat times the blended SH
 // rotation alone (the largest share of DQS).

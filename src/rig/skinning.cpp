@@ -2,20 +2,25 @@
 // dual-quaternion skinning, per Gaussian; one-bone Gaussians take the rigid path, the same
 // arithmetic as pose_apply.cpp (whose kernel is file-local there, so it is repeated here).
 //
-// Blended SH rotation per Gaussian: building the Wigner matrices (make_sh_rotation) costs
-// microseconds, far too much per Gaussian, so each blended Gaussian's SH is rotated straight
-// from its own rotation quaternion by rotate_sh_rest_quat (a z-y-z factorisation with fixed
-// sparse band matrices, no matrix per Gaussian; see sh_rotation.h).
-#include "rig_kernels.h"
+// Blended Gaussians go in blocks: LBS gathers each block into arrays (lbs_block.h) where the
+// polar rotations (Newton steps from the blend of the bones' quaternions) and the poses are
+// computed across the block in float, four Gaussians per instruction; DQS blends and poses one
+// Gaussian at a time. Blended SH rotation per Gaussian: building the Wigner matrices
+// (make_sh_rotation) costs microseconds, far too much per Gaussian, so each blended Gaussian's
+// SH is rotated straight from its own rotation quaternion (make_sh_quat_rotations, a z-y-z
+// factorisation with fixed sparse band matrices, no matrix per Gaussian; see sh_rotation.h).
 #include "splatrig/rig/skinning.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "lbs_block.h"
+#include "rig_kernels.h"
 #include "splatrig/core/parallel_for.h"
 #include "splatrig/core/sh_rotation.h"
 #include "splatrig/core/transform.h"
@@ -31,23 +36,23 @@ constexpr std::size_t kMinGaussiansPerThread = 4096;
 struct BoneData {
   // Rigid path, exactly pose_apply.cpp's: float matrices rounded once from double.
   detail::RigidKernel rigid;
-  // LBS, in double.
-  std::array<double, 9> rotation_d{};  // [3, 3] row-major
-  std::array<double, 3> translation_d{};
-  // DQS: real wxyz then dual wxyz, rounded from double.
-  std::array<float, 8> dq{};
+  // LBS: rotation rows, translation and quaternion (wxyz, w >= 0: the first guess at the
+  // polar rotation) in float, packed so a blend is four 4-lane sums (also for the identity), and
+  // the rotation in double for the polar rotation's double fallback.
+  std::array<float, 16> lbs{1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+  std::array<double, 9> rotation_d{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  // DQS: real wxyz (w >= 0, also LBS's first guess) then dual wxyz, rounded from double.
+  std::array<float, 8> dq{1, 0, 0, 0, 0, 0, 0, 0};
 };
 
 BoneData make_bone(const RigidTransform& xf) {
   BoneData b;
   b.rigid = detail::make_rigid_kernel(xf);
-  b.rotation_d = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  b.dq = {1, 0, 0, 0, 0, 0, 0, 0};
   if (b.rigid.identity) return b;
-  for (int i = 0; i < 3; ++i) {
+  std::copy(b.rigid.rotation.begin(), b.rigid.rotation.end(), b.lbs.begin());
+  std::copy(b.rigid.translation.begin(), b.rigid.translation.end(), b.lbs.begin() + 9);
+  for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) b.rotation_d[i * 3 + j] = xf.rotation(i, j);
-    b.translation_d[i] = xf.translation[i];
-  }
   const std::array<double, 4> quat = rotation_quat_wxyz(xf.rotation);  // wxyz, w >= 0
   // Dual part q_d = 0.5 (0, t) (x) q_r.
   const double w = quat[0], x = quat[1], y = quat[2], z = quat[3];
@@ -58,6 +63,7 @@ BoneData make_bone(const RigidTransform& xf) {
   for (int k = 0; k < 4; ++k) {
     b.dq[k] = static_cast<float>(quat[k]);
     b.dq[4 + k] = static_cast<float>(dual[k]);
+    b.lbs[12 + k] = b.dq[k];
   }
   return b;
 }
@@ -66,7 +72,7 @@ BoneData make_bone(const RigidTransform& xf) {
 
 // Row-major rotation matrix of a unit Hamilton quaternion wxyz (the 3DGS convention).
 template <class T>
-std::array<T, 9> quat_matrix(const T* q) {
+inline std::array<T, 9> quat_matrix(const T* q) {
   const T w = q[0], x = q[1], y = q[2], z = q[3];
   return {
       T(1) - T(2) * (y * y + z * z), T(2) * (x * y - w * z),        T(2) * (x * z + w * y),
@@ -85,7 +91,6 @@ std::array<T, 4> quat_mul(const T* a, const T* b) {
 
 // ---------------------------------------------------------------- per-Gaussian kernels
 
-
 template <class T>
 void rotate_normal(const std::array<T, 9>& m, float* n) {
   const T x = n[0], y = n[1], z = n[2];
@@ -94,100 +99,16 @@ void rotate_normal(const std::array<T, 9>& m, float* n) {
   n[2] = static_cast<float>(m[6] * x + m[7] * y + m[8] * z);
 }
 
-// The rotation factor of A's polar decomposition, made proper as the GT avatars do (the
-// rotation maximising tr(R^T A)). det A > 0, the usual case: Higham's scaled Newton iteration
-// X <- (g X + X^-T / g) / 2, g = sqrt(|X^-1| / |X|) (Frobenius), quadratic, a handful of
-// iterations, no allocation. det A <= 0 (a blend of widely spread rotations): the SVD with U's
-// last column negated when U V^T is a reflection, exactly as repose.py does.
-Eigen::Matrix3d polar_rotation(const Eigen::Matrix3d& a) {
-  if (a.determinant() > 1e-9) {
-    constexpr int kMaxIterations = 40;
-    Eigen::Matrix3d x = a;
-    for (int it = 0; it < kMaxIterations; ++it) {
-      const Eigen::Matrix3d inv = x.inverse();
-      const double g = std::sqrt(inv.norm() / x.norm());
-      const Eigen::Matrix3d next = 0.5 * (g * x + inv.transpose() / g);
-      const double change = (next - x).norm();
-      x = next;
-      // Quadratic convergence: a step this small leaves an error near its square.
-      if (!(change > 1e-7)) break;
-    }
-    return x;
-  }
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d u = svd.matrixU();
-  Eigen::Matrix3d r = u * svd.matrixV().transpose();
-  if (r.determinant() < 0) {
-    u.col(2) = -u.col(2);
-    r = u * svd.matrixV().transpose();
-  }
-  return r;
-}
-
-void lbs_gaussian(const std::vector<BoneData>& bones, const std::uint16_t* bi, const float* wi,
-                  int count, GaussianCloud& cloud, std::size_t i) {
+// A's rows (double) for the double fallback of the polar rotation (polar_quat). All four slots
+// are summed, as in dqs_blend.
+std::array<double, 9> blend_rotation_d(const std::vector<BoneData>& bones, const std::uint16_t* bi,
+                                       const float* wi) {
   std::array<double, 9> a{};
-  std::array<double, 3> t{};
-  for (int s = 0; s < count; ++s) {
-    const BoneData& b = bones[bi[s]];
+  for (int s = 0; s < kMaxBonesPerGaussian; ++s) {
     const double w = wi[s];
-    for (int k = 0; k < 9; ++k) a[k] += w * b.rotation_d[k];
-    for (int k = 0; k < 3; ++k) t[k] += w * b.translation_d[k];
+    for (int k = 0; k < 9; ++k) a[k] += w * bones[bi[s]].rotation_d[k];
   }
-  const Eigen::Matrix3d rb_m =
-      polar_rotation(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(a.data()));
-  std::array<double, 9> rb{};
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) rb[r * 3 + c] = rb_m(r, c);
-  const std::array<double, 4> q = rotation_quat_wxyz(rb_m);
-
-  float* p = cloud.pos.data() + i * 3;
-  {
-    const double x = p[0], y = p[1], z = p[2];
-    for (int r = 0; r < 3; ++r)
-      p[r] = static_cast<float>(a[r * 3] * x + a[r * 3 + 1] * y + a[r * 3 + 2] * z + t[r]);
-  }
-  float* qg = cloud.quat_wxyz.data() + i * 4;
-  float* ls = cloud.log_scale.data() + i * 3;
-  {
-    // The Gaussian's own rotation (unit) and the columns m_j = A (s_j rg_j) of M, Sigma' = M M^T.
-    std::array<double, 4> u = {qg[0], qg[1], qg[2], qg[3]};
-    const double n = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2] + u[3] * u[3]);
-    if (n > 0) {
-      for (double& v : u) v /= n;
-    } else {
-      u = {1, 0, 0, 0};
-    }
-    const std::array<double, 9> rg = quat_matrix(u.data());
-    std::array<double, 9> m{};   // [row, j]
-    std::array<double, 9> rn{};  // Rb Rg, [row, k]
-    for (int j = 0; j < 3; ++j) {
-      const double sj = std::exp(static_cast<double>(ls[j]));
-      for (int r = 0; r < 3; ++r) {
-        m[r * 3 + j] =
-            sj * (a[r * 3] * rg[j] + a[r * 3 + 1] * rg[3 + j] + a[r * 3 + 2] * rg[6 + j]);
-        rn[r * 3 + j] = rb[r * 3] * rg[j] + rb[r * 3 + 1] * rg[3 + j] + rb[r * 3 + 2] * rg[6 + j];
-      }
-    }
-    for (int k = 0; k < 3; ++k) {
-      double s2 = 0;
-      for (int j = 0; j < 3; ++j) {
-        const double d = rn[k] * m[j] + rn[3 + k] * m[3 + j] + rn[6 + k] * m[6 + j];
-        s2 += d * d;
-      }
-      ls[k] = static_cast<float>(0.5 * std::log(std::max(s2, 1e-30)));
-    }
-    const std::array<double, 4> in = {qg[0], qg[1], qg[2], qg[3]};
-    const std::array<double, 4> out = quat_mul(q.data(), in.data());
-    for (int k = 0; k < 4; ++k) qg[k] = static_cast<float>(out[k]);
-  }
-  if (!cloud.normal.empty()) rotate_normal(rb, cloud.normal.data() + i * 3);
-  if (cloud.sh_degree > 0) {
-    const std::array<float, 4> qf = {static_cast<float>(q[0]), static_cast<float>(q[1]),
-                                     static_cast<float>(q[2]), static_cast<float>(q[3])};
-    rotate_sh_rest_quat(qf, cloud.sh_degree,
-                        cloud.sh_rest.data() + i * static_cast<std::size_t>(cloud.rest_count()) * 3);
-  }
+  return a;
 }
 
 // The blended, normalised dual quaternion of one Gaussian (real wxyz, dual wxyz). All four
@@ -240,19 +161,103 @@ void dqs_pose(const std::array<float, 8>& b, GaussianCloud& cloud, std::size_t i
 // Blended Gaussians are posed in blocks, one step at a time over the block (blend, pose, SH
 // factors, SH), so that the short latency-bound steps of neighbouring Gaussians overlap. Each
 // Gaussian's arithmetic is the same whatever block it lands in.
-constexpr int kBlock = 128;
+constexpr int kBlock = detail::kLbsBlock;
+// Newton steps every LBS Gaussian of a block takes (see lbs_block.h): the blends of real rigs and
+// of the benchmark settle in two or three; the others finish alone in double.
+constexpr int kPolarSteps = 3;
 
-void dqs_block(const std::vector<BoneData>& bones, const SkinWeights& weights,
-               const std::size_t* index, int n, GaussianCloud& cloud) {
-  std::array<std::array<float, 8>, kBlock> dq;
+// Four float lanes (GCC/Clang vector extension): the same arithmetic as four scalars.
+using Float4 = float __attribute__((vector_size(16)));
+Float4 load4(const float* p) {
+  Float4 v;
+  std::memcpy(&v, p, sizeof(v));
+  return v;
+}
+
+// LBS of the blended Gaussians index[0, n): A = sum w R, t = sum w t and the first guess at
+// A's polar rotation (the blend of the bones' quaternions, each in slot 0's hemisphere as in
+// DQS) gathered into an LbsBlock, Newton steps and the pose there, then written back; quat[j]
+// gets each polar rotation for the SH step.
+void lbs_block(const std::vector<BoneData>& bones, const SkinWeights& weights,
+               const std::size_t* index, int n, GaussianCloud& cloud,
+               std::array<std::array<float, 4>, kBlock>& quat) {
+  detail::LbsBlock block;
   for (int j = 0; j < n; ++j) {
     const std::size_t i = index[j];
-    dq[j] = dqs_blend(bones, weights.bone[i].data(), weights.weight[i].data());
+    const std::uint16_t* bi = weights.bone[i].data();
+    const float* wi = weights.weight[i].data();
+    // All four slots summed, as in dqs_blend (an unused slot adds +-0), four lanes at a time.
+    std::array<Float4, 4> acc{};  // A rows, t, q
+    const std::array<float, 16>& b0 = bones[bi[0]].lbs;
+    for (int s = 0; s < kMaxBonesPerGaussian; ++s) {
+      const std::array<float, 16>& b = bones[bi[s]].lbs;
+      const float w = wi[s];
+      const float dot = b0[12] * b[12] + b0[13] * b[13] + b0[14] * b[14] + b0[15] * b[15];
+      const float ws = std::copysign(w, dot);
+      const Float4 wv = {w, w, w, w};
+      const Float4 wq = {ws, ws, ws, ws};
+      for (int k = 0; k < 3; ++k) acc[k] += wv * load4(b.data() + 4 * k);
+      acc[3] += wq * load4(b.data() + 12);
+    }
+    std::array<float, 16> sum;
+    std::memcpy(sum.data(), acc.data(), sizeof(sum));
+    const float inv = 1.0f / std::sqrt(sum[12] * sum[12] + sum[13] * sum[13] + sum[14] * sum[14] +
+                                       sum[15] * sum[15]);
+    for (int k = 0; k < 9; ++k) block.a[k][j] = sum[k];
+    for (int k = 0; k < 3; ++k) block.t[k][j] = sum[9 + k];
+    for (int k = 0; k < 4; ++k) block.q[k][j] = sum[12 + k] * inv;
+    const float* p = cloud.pos.data() + i * 3;
+    const float* qg = cloud.quat_wxyz.data() + i * 4;
+    const float* ls = cloud.log_scale.data() + i * 3;
+    for (int k = 0; k < 3; ++k) block.pos[k][j] = p[k];
+    for (int k = 0; k < 4; ++k) block.quat[k][j] = qg[k];
+    for (int k = 0; k < 3; ++k) block.scale2[k][j] = std::exp(2.0f * ls[k]);
   }
-  for (int j = 0; j < n; ++j) dqs_pose(dq[j], cloud, index[j]);
-  if (cloud.sh_degree == 0) return;
+  detail::polar_newton_steps(block, n, kPolarSteps);
+  for (int j = 0; j < n; ++j) {
+    std::array<float, 4> q = {block.q[0][j], block.q[1][j], block.q[2][j], block.q[3][j]};
+    if (!block.settled[j]) {
+      // Ill-posed or slow in float: double steps from here, or the exact polar rotation.
+      const std::size_t i = index[j];
+      const std::array<double, 4> qd = detail::polar_quat(
+          blend_rotation_d(bones, weights.bone[i].data(), weights.weight[i].data()),
+          {q[0], q[1], q[2], q[3]});
+      for (int k = 0; k < 4; ++k) q[k] = static_cast<float>(qd[k]);
+    } else if (q[0] < 0) {
+      for (float& v : q) v = -v;
+    }
+    for (int k = 0; k < 4; ++k) block.q[k][j] = q[k];
+    quat[j] = q;
+  }
+  detail::lbs_pose_block(block, n);
+  for (int j = 0; j < n; ++j) {
+    const std::size_t i = index[j];
+    float* p = cloud.pos.data() + i * 3;
+    float* qg = cloud.quat_wxyz.data() + i * 4;
+    float* ls = cloud.log_scale.data() + i * 3;
+    for (int k = 0; k < 3; ++k) p[k] = block.pos[k][j];
+    for (int k = 0; k < 4; ++k) qg[k] = block.quat[k][j];
+    for (int k = 0; k < 3; ++k) ls[k] = 0.5f * std::log(std::max(block.scale2[k][j], 1e-37f));
+    if (!cloud.normal.empty())
+      rotate_normal(quat_matrix(quat[j].data()), cloud.normal.data() + i * 3);
+  }
+}
+
+void blended_block(const std::vector<BoneData>& bones, const SkinWeights& weights, Skinning mode,
+                   const std::size_t* index, int n, GaussianCloud& cloud) {
   std::array<std::array<float, 4>, kBlock> quat;
-  for (int j = 0; j < n; ++j) quat[j] = {dq[j][0], dq[j][1], dq[j][2], dq[j][3]};
+  if (mode == Skinning::kLinear) {
+    lbs_block(bones, weights, index, n, cloud, quat);
+  } else {
+    std::array<std::array<float, 8>, kBlock> dq;
+    for (int j = 0; j < n; ++j) {
+      const std::size_t i = index[j];
+      dq[j] = dqs_blend(bones, weights.bone[i].data(), weights.weight[i].data());
+    }
+    for (int j = 0; j < n; ++j) dqs_pose(dq[j], cloud, index[j]);
+    for (int j = 0; j < n; ++j) quat[j] = {dq[j][0], dq[j][1], dq[j][2], dq[j][3]};
+  }
+  if (cloud.sh_degree == 0) return;
   std::array<ShQuatRotation, kBlock> rot;
   const auto count = static_cast<std::size_t>(n);
   make_sh_quat_rotations(std::span(quat).first(count), std::span(rot).first(count));
@@ -263,8 +268,8 @@ void dqs_block(const std::vector<BoneData>& bones, const SkinWeights& weights,
 
 // Gaussians [begin, end) of one worker. Runs of consecutive one-bone Gaussians on the same bone
 // go through the rigid kernel and the SH batch kernel at once (detail::transform_run, as in
-// pose_apply.cpp; the bytes do not depend on where a run is cut); blended Gaussians one by one
-// (LBS) or in blocks (DQS). Every Gaussian is computed from its own data alone, so the order
+// pose_apply.cpp; the bytes do not depend on where a run is cut); blended Gaussians in blocks
+// Every Gaussian is computed from its own data alone, so the order
 // does not matter.
 void skin_range(const std::vector<BoneData>& bones, const SkinWeights& weights, Skinning mode,
                 GaussianCloud& cloud, std::size_t begin, std::size_t end) {
@@ -294,19 +299,15 @@ void skin_range(const std::vector<BoneData>& bones, const SkinWeights& weights, 
       ++count;
     }
     if (!all_identity) {
-      if (mode == Skinning::kLinear) {
-        lbs_gaussian(bones, bi.data(), wi.data(), count, cloud, i);
-      } else {
-        block[static_cast<std::size_t>(pending++)] = i;
-        if (pending == kBlock) {
-          dqs_block(bones, weights, block.data(), pending, cloud);
-          pending = 0;
-        }
+      block[static_cast<std::size_t>(pending++)] = i;
+      if (pending == kBlock) {
+        blended_block(bones, weights, mode, block.data(), pending, cloud);
+        pending = 0;
       }
     }
     ++i;
   }
-  if (pending > 0) dqs_block(bones, weights, block.data(), pending, cloud);
+  if (pending > 0) blended_block(bones, weights, mode, block.data(), pending, cloud);
 }
 
 }  // namespace

@@ -443,6 +443,33 @@ TEST(Skinning, LbsNegativeDeterminantTakesProperPolar) {
   }
 }
 
+// Two bones 176 deg apart about z, blended evenly: A = (I + Rz176) / 2 is near singular in the
+// xy plane (singular values cos 88 deg = 0.035), past what the float Newton steps accept, so the
+// double path must give the exact polar rotation Rz88 (and, better posed, for 0.3 / 0.7).
+TEST(Skinning, LbsIllPosedBlendTakesExactPolar) {
+  const Eigen::Vector3d joint(0.1, 0.9, 0.0);
+  std::vector<RigidTransform> xf(kTreeBones);
+  xf[6] = rotation_about_point(Eigen::Vector3d::UnitZ(), 176, joint);
+  const GaussianCloud rest = random_cloud(40, 3, 17, 0.3f);
+  for (const float w0 : {0.5f, 0.3f}) {
+    SkinWeights w = empty_weights(rest.size());
+    for (std::size_t i = 0; i < rest.size(); ++i)
+      set_weights(w, i, {4, 6, 0, 0}, {w0, 1 - w0, 0, 0});
+    GaussianCloud c = rest;
+    ASSERT_TRUE(apply_skinning(c, w, xf, Skinning::kLinear, 1));
+    const double turn = std::atan2((1 - w0) * std::sin(176 * std::numbers::pi / 180),
+                                   w0 + (1 - w0) * std::cos(176 * std::numbers::pi / 180));
+    const Eigen::Matrix3d rz = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    for (std::size_t i = 0; i < rest.size(); ++i) {
+      EXPECT_LT((rot_of(c, i) - rz * rot_of(rest, i)).cwiseAbs().maxCoeff(), 1e-5)
+          << w0 << " " << i;
+      const LbsRef r = lbs_reference(rest, i, w, xf);
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(std::exp(double{c.log_scale[i * 3 + k]}) / r.scale[k], 1.0, 1e-5);
+    }
+  }
+}
+
 // A rigid blend (every bone of a Gaussian turns the same way, translations differ): the
 // covariance is exactly A Sigma A^T and the SH evaluates in the rotated direction as before.
 TEST(Skinning, LbsRigidBlendKeepsCovarianceAndSh) {

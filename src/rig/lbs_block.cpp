@@ -1,0 +1,211 @@
+// LBS for blocks of Gaussians. Polar rotation by Newton's method on SO(3). With M = R(q)^T A,
+//   tr((R(q) exp[w]x)^T A) = tr M + g.w - w^T H w / 2 + O(|w|^3),
+//   g = (M32 - M23, M13 - M31, M21 - M12),  H = tr(M) I - sym(M),
+// so the step is w = H^-1 g and q <- q (x) (1, w/2), normalised (a rotation by about |w|).
+// Quadratic from a close start (LBS's blend of the bones' quaternions settles in two or three
+// steps). At the maximum M = R^T A is symmetric with eigenvalues s1 >= s2 >= s3 (the last
+// negative where det A < 0) and H's are s2 + s3, s1 + s3, s1 + s2: H is positive definite
+// exactly where the maximum is strict, so a step with H not positive definite is refused.
+#include "lbs_block.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "splatrig/core/transform.h"
+
+namespace splatrig::rig::detail {
+
+namespace {
+
+// Newton steps in double: a step this small (|w| < 1e-5) leaves about |w|^2, far under float.
+constexpr int kMaxSteps = 8;
+constexpr double kSettled = 1e-10;  // |w|^2
+
+// Float steps: refused below kMinDetF; settled where |w|^2 < kSettledF and det H > kWellPosedF,
+// so the smallest eigenvalue of H (the others are at most 2) is above 0.05 and float's rounding
+// of g (about 1e-7) moves the answer by at most about 2e-6.
+constexpr float kMinDetF = 1e-6f;
+constexpr float kSettledF = 1e-10f;
+constexpr float kWellPosedF = 0.2f;
+
+// One step in double; |w|^2, or -1 (q unchanged) where H is not positive definite.
+double newton_step(const std::array<double, 9>& a, std::array<double, 4>& q) {
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  const double r0 = 1 - 2 * (y * y + z * z), r1 = 2 * (x * y - w * z), r2 = 2 * (x * z + w * y);
+  const double r3 = 2 * (x * y + w * z), r4 = 1 - 2 * (x * x + z * z), r5 = 2 * (y * z - w * x);
+  const double r6 = 2 * (x * z - w * y), r7 = 2 * (y * z + w * x), r8 = 1 - 2 * (x * x + y * y);
+  const double m0 = r0 * a[0] + r3 * a[3] + r6 * a[6], m1 = r0 * a[1] + r3 * a[4] + r6 * a[7],
+               m2 = r0 * a[2] + r3 * a[5] + r6 * a[8], m3 = r1 * a[0] + r4 * a[3] + r7 * a[6],
+               m4 = r1 * a[1] + r4 * a[4] + r7 * a[7], m5 = r1 * a[2] + r4 * a[5] + r7 * a[8],
+               m6 = r2 * a[0] + r5 * a[3] + r8 * a[6], m7 = r2 * a[1] + r5 * a[4] + r8 * a[7],
+               m8 = r2 * a[2] + r5 * a[5] + r8 * a[8];
+  const double g0 = m7 - m5, g1 = m2 - m6, g2 = m3 - m1;
+  const double tr = m0 + m4 + m8;
+  const double h00 = tr - m0, h11 = tr - m4, h22 = tr - m8;
+  const double h01 = -0.5 * (m1 + m3), h02 = -0.5 * (m2 + m6), h12 = -0.5 * (m5 + m7);
+  const double c00 = h11 * h22 - h12 * h12, c01 = h02 * h12 - h01 * h22,
+               c02 = h01 * h12 - h02 * h11, c11 = h00 * h22 - h02 * h02,
+               c12 = h01 * h02 - h00 * h12, c22 = h00 * h11 - h01 * h01;
+  const double det = h00 * c00 + h01 * c01 + h02 * c02;
+  if (!(h00 > 0 && c22 > 0 && det > 1e-12)) return -1;
+  const double half_inv = 0.5 / det;
+  const double hx = (c00 * g0 + c01 * g1 + c02 * g2) * half_inv;
+  const double hy = (c01 * g0 + c11 * g1 + c12 * g2) * half_inv;
+  const double hz = (c02 * g0 + c12 * g1 + c22 * g2) * half_inv;
+  const double nw = w - x * hx - y * hy - z * hz, nx = x + w * hx + y * hz - z * hy,
+               ny = y + w * hy + z * hx - x * hz, nz = z + w * hz + x * hy - y * hx;
+  const double inv = 1.0 / std::sqrt(nw * nw + nx * nx + ny * ny + nz * nz);
+  q = {nw * inv, nx * inv, ny * inv, nz * inv};
+  return 4 * (hx * hx + hy * hy + hz * hz);
+}
+
+}  // namespace
+
+Eigen::Matrix3d polar_rotation(const Eigen::Matrix3d& a) {
+  if (a.determinant() > 1e-9) {
+    constexpr int kMaxIterations = 40;
+    Eigen::Matrix3d x = a;
+    for (int it = 0; it < kMaxIterations; ++it) {
+      const Eigen::Matrix3d inv = x.inverse();
+      const double g = std::sqrt(inv.norm() / x.norm());
+      const Eigen::Matrix3d next = 0.5 * (g * x + inv.transpose() / g);
+      const double change = (next - x).norm();
+      x = next;
+      // Quadratic convergence: a step this small leaves an error near its square.
+      if (!(change > 1e-7)) break;
+    }
+    return x;
+  }
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d u = svd.matrixU();
+  Eigen::Matrix3d r = u * svd.matrixV().transpose();
+  if (r.determinant() < 0) {
+    u.col(2) = -u.col(2);
+    r = u * svd.matrixV().transpose();
+  }
+  return r;
+}
+
+std::array<double, 4> polar_quat(const std::array<double, 9>& a, std::array<double, 4> q) {
+  for (int step = 0; step < kMaxSteps; ++step) {
+    const double step2 = newton_step(a, q);
+    if (step2 < 0) break;
+    if (step2 < kSettled) {
+      if (q[0] < 0)
+        for (double& v : q) v = -v;
+      return q;
+    }
+  }
+  return rotation_quat_wxyz(
+      polar_rotation(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(a.data())));
+}
+
+void polar_newton_steps(LbsBlock& block, int n, int steps) {
+  std::array<float, kLbsBlock> step2{};
+  std::array<float, kLbsBlock> det_h{};
+  std::array<int, kLbsBlock> refused{};
+  for (int step = 0; step < steps; ++step) {
+    // Branch-free, one matrix per iteration: the compiler vectorises across matrices.
+    for (int j = 0; j < n; ++j) {
+      const float a0 = block.a[0][j], a1 = block.a[1][j], a2 = block.a[2][j], a3 = block.a[3][j],
+                  a4 = block.a[4][j], a5 = block.a[5][j], a6 = block.a[6][j], a7 = block.a[7][j],
+                  a8 = block.a[8][j];
+      const float w = block.q[0][j], x = block.q[1][j], y = block.q[2][j], z = block.q[3][j];
+      const float r0 = 1 - 2 * (y * y + z * z), r1 = 2 * (x * y - w * z), r2 = 2 * (x * z + w * y),
+                  r3 = 2 * (x * y + w * z), r4 = 1 - 2 * (x * x + z * z), r5 = 2 * (y * z - w * x),
+                  r6 = 2 * (x * z - w * y), r7 = 2 * (y * z + w * x), r8 = 1 - 2 * (x * x + y * y);
+      const float m0 = r0 * a0 + r3 * a3 + r6 * a6, m1 = r0 * a1 + r3 * a4 + r6 * a7,
+                  m2 = r0 * a2 + r3 * a5 + r6 * a8, m3 = r1 * a0 + r4 * a3 + r7 * a6,
+                  m4 = r1 * a1 + r4 * a4 + r7 * a7, m5 = r1 * a2 + r4 * a5 + r7 * a8,
+                  m6 = r2 * a0 + r5 * a3 + r8 * a6, m7 = r2 * a1 + r5 * a4 + r8 * a7,
+                  m8 = r2 * a2 + r5 * a5 + r8 * a8;
+      const float g0 = m7 - m5, g1 = m2 - m6, g2 = m3 - m1;
+      const float tr = m0 + m4 + m8;
+      const float h00 = tr - m0, h11 = tr - m4, h22 = tr - m8;
+      const float h01 = -0.5f * (m1 + m3), h02 = -0.5f * (m2 + m6), h12 = -0.5f * (m5 + m7);
+      const float c00 = h11 * h22 - h12 * h12, c01 = h02 * h12 - h01 * h22,
+                  c02 = h01 * h12 - h02 * h11, c11 = h00 * h22 - h02 * h02,
+                  c12 = h01 * h02 - h00 * h12, c22 = h00 * h11 - h01 * h01;
+      const float det = h00 * c00 + h01 * c01 + h02 * c02;
+      const int ok =
+          static_cast<int>(h00 > 0) & static_cast<int>(c22 > 0) & static_cast<int>(det > kMinDetF);
+      const float half_inv = ok ? 0.5f / det : 0.0f;  // a refused step leaves q as it was
+      const float hx = (c00 * g0 + c01 * g1 + c02 * g2) * half_inv;
+      const float hy = (c01 * g0 + c11 * g1 + c12 * g2) * half_inv;
+      const float hz = (c02 * g0 + c12 * g1 + c22 * g2) * half_inv;
+      const float nw = w - x * hx - y * hy - z * hz, nx = x + w * hx + y * hz - z * hy,
+                  ny = y + w * hy + z * hx - x * hz, nz = z + w * hz + x * hy - y * hx;
+      const float inv = 1.0f / std::sqrt(nw * nw + nx * nx + ny * ny + nz * nz);
+      block.q[0][j] = nw * inv;
+      block.q[1][j] = nx * inv;
+      block.q[2][j] = ny * inv;
+      block.q[3][j] = nz * inv;
+      step2[j] = 4 * (hx * hx + hy * hy + hz * hz);
+      det_h[j] = det;
+      refused[j] |= 1 - ok;
+    }
+  }
+  for (int j = 0; j < n; ++j)
+    block.settled[j] =
+        static_cast<int>(refused[j] == 0 && step2[j] < kSettledF && det_h[j] > kWellPosedF);
+}
+
+void lbs_pose_block(LbsBlock& block, int n) {
+  for (int j = 0; j < n; ++j) {
+    const float a0 = block.a[0][j], a1 = block.a[1][j], a2 = block.a[2][j], a3 = block.a[3][j],
+                a4 = block.a[4][j], a5 = block.a[5][j], a6 = block.a[6][j], a7 = block.a[7][j],
+                a8 = block.a[8][j];
+    // Position.
+    const float px = block.pos[0][j], py = block.pos[1][j], pz = block.pos[2][j];
+    block.pos[0][j] = a0 * px + a1 * py + a2 * pz + block.t[0][j];
+    block.pos[1][j] = a3 * px + a4 * py + a5 * pz + block.t[1][j];
+    block.pos[2][j] = a6 * px + a7 * py + a8 * pz + block.t[2][j];
+    // The Gaussian's own rotation Rg (its quaternion normalised; the identity for a zero one)
+    // and the polar rotation Rb.
+    const float gw = block.quat[0][j], gx = block.quat[1][j], gy = block.quat[2][j],
+                gz = block.quat[3][j];
+    const float gn = gw * gw + gx * gx + gy * gy + gz * gz;
+    const bool unit_ok = gn > 0;
+    const float inv = unit_ok ? 1.0f / std::sqrt(gn) : 0.0f;
+    const float uw = unit_ok ? gw * inv : 1.0f, ux = gx * inv, uy = gy * inv, uz = gz * inv;
+    const float g0 = 1 - 2 * (uy * uy + uz * uz), g1 = 2 * (ux * uy - uw * uz),
+                g2 = 2 * (ux * uz + uw * uy), g3 = 2 * (ux * uy + uw * uz),
+                g4 = 1 - 2 * (ux * ux + uz * uz), g5 = 2 * (uy * uz - uw * ux),
+                g6 = 2 * (ux * uz - uw * uy), g7 = 2 * (uy * uz + uw * ux),
+                g8 = 1 - 2 * (ux * ux + uy * uy);
+    const float qw = block.q[0][j], qx = block.q[1][j], qy = block.q[2][j], qz = block.q[3][j];
+    const float b0 = 1 - 2 * (qy * qy + qz * qz), b1 = 2 * (qx * qy - qw * qz),
+                b2 = 2 * (qx * qz + qw * qy), b3 = 2 * (qx * qy + qw * qz),
+                b4 = 1 - 2 * (qx * qx + qz * qz), b5 = 2 * (qy * qz - qw * qx),
+                b6 = 2 * (qx * qz - qw * qy), b7 = 2 * (qy * qz + qw * qx),
+                b8 = 1 - 2 * (qx * qx + qy * qy);
+    // Sigma' = A Rg S^2 Rg^T A^T read along the new axes N = Rb Rg: D = N^T A Rg and
+    // s'_k^2 = sum_j D_kj^2 s_j^2.
+    const float ar0 = a0 * g0 + a1 * g3 + a2 * g6, ar1 = a0 * g1 + a1 * g4 + a2 * g7,
+                ar2 = a0 * g2 + a1 * g5 + a2 * g8, ar3 = a3 * g0 + a4 * g3 + a5 * g6,
+                ar4 = a3 * g1 + a4 * g4 + a5 * g7, ar5 = a3 * g2 + a4 * g5 + a5 * g8,
+                ar6 = a6 * g0 + a7 * g3 + a8 * g6, ar7 = a6 * g1 + a7 * g4 + a8 * g7,
+                ar8 = a6 * g2 + a7 * g5 + a8 * g8;
+    const float n0 = b0 * g0 + b1 * g3 + b2 * g6, n1 = b0 * g1 + b1 * g4 + b2 * g7,
+                n2 = b0 * g2 + b1 * g5 + b2 * g8, n3 = b3 * g0 + b4 * g3 + b5 * g6,
+                n4 = b3 * g1 + b4 * g4 + b5 * g7, n5 = b3 * g2 + b4 * g5 + b5 * g8,
+                n6 = b6 * g0 + b7 * g3 + b8 * g6, n7 = b6 * g1 + b7 * g4 + b8 * g7,
+                n8 = b6 * g2 + b7 * g5 + b8 * g8;
+    const float s0 = block.scale2[0][j], s1 = block.scale2[1][j], s2 = block.scale2[2][j];
+    const float d00 = n0 * ar0 + n3 * ar3 + n6 * ar6, d01 = n0 * ar1 + n3 * ar4 + n6 * ar7,
+                d02 = n0 * ar2 + n3 * ar5 + n6 * ar8, d10 = n1 * ar0 + n4 * ar3 + n7 * ar6,
+                d11 = n1 * ar1 + n4 * ar4 + n7 * ar7, d12 = n1 * ar2 + n4 * ar5 + n7 * ar8,
+                d20 = n2 * ar0 + n5 * ar3 + n8 * ar6, d21 = n2 * ar1 + n5 * ar4 + n8 * ar7,
+                d22 = n2 * ar2 + n5 * ar5 + n8 * ar8;
+    block.scale2[0][j] = d00 * d00 * s0 + d01 * d01 * s1 + d02 * d02 * s2;
+    block.scale2[1][j] = d10 * d10 * s0 + d11 * d11 * s1 + d12 * d12 * s2;
+    block.scale2[2][j] = d20 * d20 * s0 + d21 * d21 * s1 + d22 * d22 * s2;
+    // quat <- q (x) quat (the Gaussian's own, as stored).
+    block.quat[0][j] = qw * gw - qx * gx - qy * gy - qz * gz;
+    block.quat[1][j] = qw * gx + qx * gw + qy * gz - qz * gy;
+    block.quat[2][j] = qw * gy - qx * gz + qy * gw + qz * gx;
+    block.quat[3][j] = qw * gz + qx * gy - qy * gx + qz * gw;
+  }
+}
+
+}  // namespace splatrig::rig::detail
