@@ -46,6 +46,14 @@ bool crosses(const CutDisk& d, const float* p, const float* q) {
   return r2 < d.radius * d.radius;
 }
 
+// A neighbour candidate: its squared distance, Gaussian index and slot in the sorted arrays;
+// ordered by (distance, index).
+struct Candidate {
+  float d2;
+  std::uint32_t index, slot;
+  bool operator<(const Candidate& o) const { return d2 != o.d2 ? d2 < o.d2 : index < o.index; }
+};
+
 std::uint32_t find(std::vector<std::uint32_t>& parent, std::uint32_t i) {
   while (parent[i] != i) {
     parent[i] = parent[parent[i]];
@@ -62,77 +70,123 @@ std::vector<std::uint32_t> surface_components(std::span<const float> pos,
                                               std::span<const CutDisk> cuts,
                                               const SurfaceGraphOptions& o) {
   const std::size_t n = pos.size() / 3;
-  const float cell = o.radius_m;
   const int k_max = std::clamp(o.neighbours, 1, kMaxNeighbours);
-  // Grid: Gaussians sorted by cell key; each cell a range.
-  std::vector<std::uint64_t> key(n);
-  std::vector<std::uint32_t> order(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto c = [&](int a) {
-      return static_cast<std::int32_t>(std::floor(pos[3 * i + static_cast<std::size_t>(a)] / cell));
-    };
-    key[i] = cell_key(c(0), c(1), c(2));
-  }
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return key[a] != key[b] ? key[a] < key[b] : a < b;
-  });
-  std::vector<std::uint64_t> sorted_key(n);
-  for (std::size_t q = 0; q < n; ++q) sorted_key[q] = key[order[q]];
-  const auto range_of = [&](std::uint64_t k) {
-    const auto lo = std::lower_bound(sorted_key.begin(), sorted_key.end(), k);
-    const auto hi = std::upper_bound(lo, sorted_key.end(), k);
-    return std::pair<std::size_t, std::size_t>(static_cast<std::size_t>(lo - sorted_key.begin()),
-                                               static_cast<std::size_t>(hi - sorted_key.begin()));
+  // Grid of the flat Gaussians (the others join nothing), cells of half the radius, sorted by
+  // cell key: each cell a range of the sorted arrays, positions copied in that order so that a
+  // neighbourhood is scanned from contiguous memory. Keys of cells next along z are consecutive,
+  // so the kReach * 2 + 1 cells of one (x, y) row are one range.
+  const float cell = 0.5f * o.radius_m;
+  constexpr std::int32_t kReach = 2;  // cells each side: 2 half-radius cells cover the radius
+  const auto cell_of = [&](const float* p, int a) {
+    return static_cast<std::int32_t>(std::floor(p[a] / cell));
   };
-  // Per Gaussian its k nearest flat neighbours within the radius, then the joins among them.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;  // (cell key, Gaussian)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!flat[i]) continue;
+    const float* p = &pos[3 * i];
+    keyed.emplace_back(cell_key(cell_of(p, 0), cell_of(p, 1), cell_of(p, 2)),
+                       static_cast<std::uint32_t>(i));
+  }
+  std::sort(keyed.begin(), keyed.end());
+  const std::size_t m = keyed.size();
+  std::vector<std::uint32_t> order(m);
+  std::vector<float> sorted_pos(3 * m), sorted_normal(3 * m);
+  std::vector<std::uint64_t> cell_keys;   // unique, ascending
+  std::vector<std::uint32_t> cell_start;  // into the sorted arrays; one past the end last
+  for (std::size_t q = 0; q < m; ++q) {
+    order[q] = keyed[q].second;
+    for (std::size_t a = 0; a < 3; ++a) {
+      sorted_pos[3 * q + a] = pos[3 * order[q] + a];
+      sorted_normal[3 * q + a] = normal[3 * order[q] + a];
+    }
+    if (q == 0 || keyed[q].first != keyed[q - 1].first) {
+      cell_keys.push_back(keyed[q].first);
+      cell_start.push_back(static_cast<std::uint32_t>(q));
+    }
+  }
+  cell_start.push_back(static_cast<std::uint32_t>(m));
+  keyed = {};
+  // Per Gaussian its k nearest flat neighbours within the radius (ties to the lower index), then
+  // the joins among them; cell by cell. Cells come in key order, and so does each row of their
+  // neighbourhoods (a translation keeps the order of the keys), so every row's range is found by
+  // moving a cursor forwards: a walk over the cells per row, no search per cell. Rows nearest
+  // the cell first, so that the k nearest fill early and later candidates are mostly refused.
   std::vector<std::uint32_t> join(n * static_cast<std::size_t>(k_max), kNone);
   const float r2 = o.radius_m * o.radius_m;
+  constexpr std::size_t kRows = (2 * kReach + 1) * (2 * kReach + 1);
+  std::array<std::array<std::int32_t, 2>, kRows> row_offset{};
+  {
+    std::size_t r = 0;
+    for (std::int32_t dx = -kReach; dx <= kReach; ++dx)
+      for (std::int32_t dy = -kReach; dy <= kReach; ++dy) row_offset[r++] = {dx, dy};
+    std::stable_sort(row_offset.begin(), row_offset.end(), [](const auto& a, const auto& b) {
+      return a[0] * a[0] + a[1] * a[1] < b[0] * b[0] + b[1] * b[1];
+    });
+  }
+  const std::size_t cells = cell_keys.size();
   splatrig::detail::parallel_for(
-      n, o.thread_count, kMinPerThread, [&](std::size_t begin, std::size_t end) {
-        std::array<std::pair<float, std::uint32_t>, kMaxNeighbours> best{};
-        for (std::size_t i = begin; i < end; ++i) {
-          if (!flat[i]) continue;
-          const float* p = &pos[3 * i];
-          const auto ci = [&](int a) { return static_cast<std::int32_t>(std::floor(p[a] / cell)); };
-          const std::int32_t cx = ci(0), cy = ci(1), cz = ci(2);
-          int found = 0;
-          for (std::int32_t dx = -1; dx <= 1; ++dx)
-            for (std::int32_t dy = -1; dy <= 1; ++dy)
-              for (std::int32_t dz = -1; dz <= 1; ++dz) {
-                const auto [lo, hi] = range_of(cell_key(cx + dx, cy + dy, cz + dz));
-                for (std::size_t s = lo; s < hi; ++s) {
-                  const std::uint32_t j = order[s];
-                  if (j == i || !flat[j]) continue;
-                  const float* q = &pos[3 * static_cast<std::size_t>(j)];
-                  const float ex = q[0] - p[0], ey = q[1] - p[1], ez = q[2] - p[2];
-                  const float d2 = ex * ex + ey * ey + ez * ez;
-                  if (d2 >= r2) continue;
-                  const std::pair<float, std::uint32_t> cand(d2, j);
-                  if (found < k_max) {
-                    best[static_cast<std::size_t>(found++)] = cand;
-                    std::push_heap(best.begin(), best.begin() + found);
-                  } else if (cand < best[0]) {
-                    std::pop_heap(best.begin(), best.begin() + found);
-                    best[static_cast<std::size_t>(found - 1)] = cand;
-                    std::push_heap(best.begin(), best.begin() + found);
-                  }
-                }
+      cells, o.thread_count, kMinPerThread / 8, [&](std::size_t cell_begin, std::size_t cell_end) {
+        std::array<Candidate, kMaxNeighbours> best{};
+        std::array<std::pair<std::uint32_t, std::uint32_t>, kRows> rows{};
+        std::array<std::size_t, kRows> lo_cursor{}, hi_cursor{};
+        for (std::size_t c = cell_begin; c < cell_end; ++c) {
+          const float* p0 = &sorted_pos[3 * static_cast<std::size_t>(cell_start[c])];
+          const std::int32_t cx = cell_of(p0, 0), cy = cell_of(p0, 1), cz = cell_of(p0, 2);
+          for (std::size_t r = 0; r < kRows; ++r) {
+            const std::uint64_t lo =
+                cell_key(cx + row_offset[r][0], cy + row_offset[r][1], cz - kReach);
+            const std::uint64_t hi =
+                cell_key(cx + row_offset[r][0], cy + row_offset[r][1], cz + kReach);
+            std::size_t& a = lo_cursor[r];
+            std::size_t& b = hi_cursor[r];
+            if (c == cell_begin) {
+              a = static_cast<std::size_t>(
+                  std::lower_bound(cell_keys.begin(), cell_keys.end(), lo) - cell_keys.begin());
+              b = a;
+            }
+            while (a < cells && cell_keys[a] < lo) ++a;
+            b = std::max(a, b);
+            while (b < cells && cell_keys[b] <= hi) ++b;
+            rows[r] = {cell_start[a], cell_start[b]};
+          }
+          for (std::uint32_t s_i = cell_start[c]; s_i < cell_start[c + 1]; ++s_i) {
+            const std::uint32_t i = order[s_i];
+            const float* p = &sorted_pos[3 * static_cast<std::size_t>(s_i)];
+            // The k nearest within the radius by (distance, index), kept sorted by insertion:
+            // the rows come nearest first, so the k-th distance soon shrinks and most later
+            // candidates are refused by one comparison.
+            int found = 0;
+            for (const auto& [lo, hi] : rows)
+              for (std::uint32_t s = lo; s < hi; ++s) {
+                const float* q = &sorted_pos[3 * static_cast<std::size_t>(s)];
+                const float ex = q[0] - p[0], ey = q[1] - p[1], ez = q[2] - p[2];
+                const Candidate cand{ex * ex + ey * ey + ez * ez, order[s], s};
+                if (found == k_max ? !(cand < best[static_cast<std::size_t>(k_max - 1)])
+                                   : !(cand.d2 < r2))
+                  continue;
+                if (s == s_i) continue;
+                int at = found == k_max ? k_max - 1 : found++;
+                for (; at > 0 && cand < best[static_cast<std::size_t>(at - 1)]; --at)
+                  best[static_cast<std::size_t>(at)] = best[static_cast<std::size_t>(at - 1)];
+                best[static_cast<std::size_t>(at)] = cand;
               }
-          const float* np = &normal[3 * i];
-          int kept = 0;
-          for (int b = 0; b < found; ++b) {
-            const std::uint32_t j = best[static_cast<std::size_t>(b)].second;
-            const float* q = &pos[3 * static_cast<std::size_t>(j)];
-            const float* nq = &normal[3 * static_cast<std::size_t>(j)];
-            const float vx = q[0] - p[0], vy = q[1] - p[1], vz = q[2] - p[2];
-            if (std::fabs(np[0] * vx + np[1] * vy + np[2] * vz) >= o.plane_tolerance_m) continue;
-            if (std::fabs(nq[0] * vx + nq[1] * vy + nq[2] * vz) >= o.plane_tolerance_m) continue;
-            if (std::fabs(np[0] * nq[0] + np[1] * nq[1] + np[2] * nq[2]) < o.normal_cos) continue;
-            bool cut = false;
-            for (const CutDisk& d : cuts) cut = cut || crosses(d, p, q);
-            if (cut) continue;
-            join[i * static_cast<std::size_t>(k_max) + static_cast<std::size_t>(kept++)] = j;
+            const float* np = &sorted_normal[3 * static_cast<std::size_t>(s_i)];
+            int kept = 0;
+            for (int b = 0; b < found; ++b) {
+              const Candidate& cand = best[static_cast<std::size_t>(b)];
+              const std::uint32_t j = cand.index;
+              const float* q = &sorted_pos[3 * static_cast<std::size_t>(cand.slot)];
+              const float* nq = &sorted_normal[3 * static_cast<std::size_t>(cand.slot)];
+              const float vx = q[0] - p[0], vy = q[1] - p[1], vz = q[2] - p[2];
+              if (std::fabs(np[0] * vx + np[1] * vy + np[2] * vz) >= o.plane_tolerance_m) continue;
+              if (std::fabs(nq[0] * vx + nq[1] * vy + nq[2] * vz) >= o.plane_tolerance_m) continue;
+              if (std::fabs(np[0] * nq[0] + np[1] * nq[1] + np[2] * nq[2]) < o.normal_cos) continue;
+              bool cut = false;
+              for (const CutDisk& d : cuts) cut = cut || crosses(d, p, q);
+              if (cut) continue;
+              join[static_cast<std::size_t>(i) * static_cast<std::size_t>(k_max) +
+                   static_cast<std::size_t>(kept++)] = j;
+            }
           }
         }
       });
