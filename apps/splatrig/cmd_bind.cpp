@@ -127,7 +127,7 @@ int run_bind(const BindArgs& a) {
   if (Status s = add_skin_weights(r, a.weights, a.threads); !s) return report(s);
 
   // The segmentation picture: each bone's Gaussians in its colour, unbound ones grey.
-  GaussianCloud painted = r.avatar;
+  GaussianCloud painted = rig::paint_copy(r.avatar);
   if (Status s = rig::paint_segmentation(painted, r.binding); !s) return report(s);
   render::RenderOptions ro;
   ro.thread_count = a.threads;

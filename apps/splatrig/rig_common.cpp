@@ -87,9 +87,8 @@ Result<std::vector<std::pair<std::string, io::Image>>> weight_pictures(const rig
   ro.thread_count = threads;
   render::Renderer renderer;
   render::Frame frame;
-  GaussianCloud painted;
+  GaussianCloud painted = rig::paint_copy(rig.avatar);
   for (const int joint : {11, 12, 13, 14, 23, 24, 25, 26}) {
-    painted = rig.avatar;
     if (Status s = rig::paint_weight(painted, *rig.weights, joint); !s) return s;
     if (Status s = renderer.render(painted, camera, ro, &frame); !s) return s;
     out.emplace_back(std::string("weights_") + rig::joint_name(joint) + ".png",
@@ -107,25 +106,24 @@ Result<std::vector<std::pair<std::string, io::Image>>> binding_pictures(const ri
   render::Renderer renderer;
   render::Frame frame;
   const int width = height * 3 / 4;
-  GaussianCloud painted = rig.avatar;
+  GaussianCloud painted = rig::paint_copy(rig.avatar);
   if (Status s = rig::paint_segmentation(painted, rig.binding); !s) return s;
   for (const auto& [name, yaw] : {std::pair<const char*, double>{"segmentation_side.png", 90.0},
                                   {"segmentation_back.png", 180.0}}) {
-    if (Status s = renderer.render(painted, rest_camera(rig.avatar, width, height, yaw), ro, &frame);
+    if (Status s =
+            renderer.render(painted, rest_camera(rig.avatar, width, height, yaw), ro, &frame);
         !s)
       return s;
     out.emplace_back(prefix + name, render::to_image(frame));
   }
   // contact.png: three views side by side.
-  painted = rig.avatar;
   for (std::size_t i = 0; i < painted.size(); ++i) {
     const std::uint8_t m = rig.ruled_out.empty() ? 0 : rig.ruled_out[i];
     const std::array<float, 3> rgb = (m & rig::kRigidBit) ? std::array<float, 3>{0.9f, 0.2f, 0.9f}
-                                     : m != 0 ? std::array<float, 3>{1.0f, 0.55f, 0.1f}
+                                     : m != 0             ? std::array<float, 3>{1.0f, 0.55f, 0.1f}
                                               : std::array<float, 3>{0.55f, 0.55f, 0.55f};
     rig::paint_flat_colour(painted, i, rgb);
   }
-  std::fill(painted.sh_rest.begin(), painted.sh_rest.end(), 0.0f);
   io::Image sheet;
   sheet.width = 3 * width;
   sheet.height = height;
@@ -133,7 +131,8 @@ Result<std::vector<std::pair<std::string, io::Image>>> binding_pictures(const ri
   sheet.pixels.assign(static_cast<std::size_t>(sheet.width) * height * 3, 0);
   int slot = 0;
   for (const double yaw : {0.0, 90.0, 180.0}) {
-    if (Status s = renderer.render(painted, rest_camera(rig.avatar, width, height, yaw), ro, &frame);
+    if (Status s =
+            renderer.render(painted, rest_camera(rig.avatar, width, height, yaw), ro, &frame);
         !s)
       return s;
     const io::Image img = render::to_image(frame);

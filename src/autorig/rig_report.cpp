@@ -79,7 +79,7 @@ Result<std::vector<NamedImage>> report_images(const AutoRigResult& result,
     draw_skeleton(img, cam, result.rig.skeleton);
     out.emplace_back(name, std::move(img));
   }
-  GaussianCloud painted = avatar;
+  GaussianCloud painted = rig::paint_copy(avatar);
   if (Status s = rig::paint_segmentation(painted, result.rig.binding); !s) return s;
   const render::Camera cam = render::view_camera(avatar, render::View::kFront, framing);
   ro.background = {0, 0, 0};

@@ -270,14 +270,26 @@ void paint_flat_colour(GaussianCloud& cloud, std::size_t i, const std::array<flo
     cloud.sh_dc[i * 3 + c] = static_cast<float>((rgb[c] - 0.5) / kShC0);
 }
 
+GaussianCloud paint_copy(const GaussianCloud& cloud) {
+  GaussianCloud out;
+  out.sh_degree = 0;
+  out.pos = cloud.pos;
+  out.log_scale = cloud.log_scale;
+  out.quat_wxyz = cloud.quat_wxyz;
+  out.opacity_logit = cloud.opacity_logit;
+  out.sh_dc = cloud.sh_dc;
+  out.normal = cloud.normal;
+  return out;
+}
+
 Status paint_segmentation(GaussianCloud& cloud, const Binding& binding) {
   if (Status s = cloud.validate(); !s) return usage_error(s.message());
   if (binding.size() != cloud.size())
     return usage_error("segmentation: the binding has " + std::to_string(binding.size()) +
                        " Gaussians, the cloud " + std::to_string(cloud.size()));
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    paint_flat_colour(cloud, i,
-                      binding.bone[i] == kUnbound ? unbound_colour() : bone_colour(binding.bone[i]));
+    paint_flat_colour(
+        cloud, i, binding.bone[i] == kUnbound ? unbound_colour() : bone_colour(binding.bone[i]));
   }
   std::fill(cloud.sh_rest.begin(), cloud.sh_rest.end(), 0.0f);
   return {};

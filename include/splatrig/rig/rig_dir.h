@@ -61,6 +61,11 @@ std::array<float, 3> unbound_colour();
 // Its sh_rest is left as it is (the pictures below zero the whole array once). i < size().
 void paint_flat_colour(GaussianCloud& cloud, std::size_t i, const std::array<float, 3>& rgb);
 
+// A copy of cloud to paint for a picture: all but the SH above band 0 (sh_degree 0), which the
+// painters zero anyway; a flat colour renders the same from it, bit for bit, and neither the
+// copy nor the render touches the higher bands.
+GaussianCloud paint_copy(const GaussianCloud& cloud);
+
 // Recolours the cloud for a segmentation render: sh_dc set so that the colour is bone_colour()
 // (f_dc = (rgb - 0.5) / 0.28209479), sh_rest zeroed (view-independent). usage_error when the
 // sizes disagree.
