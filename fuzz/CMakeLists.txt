@@ -4,7 +4,8 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                       "-DCMAKE_CXX_COMPILER=clang++ (./run fuzz does)")
 endif()
 foreach(name inria_ply compressed_ply splat image tflite_model camera_json skeleton_json
-                binding_bin commands motion_json bvh ground_truth_json weights_bin attachment)
+                binding_bin commands motion_json bvh ground_truth_json weights_bin attachment
+                gltf_clip)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE splatrig)
   target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)

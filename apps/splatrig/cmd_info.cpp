@@ -1,12 +1,13 @@
 // splatrig info FILE [--json]
 #include <cstdio>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "commands.h"
 #include "exit_codes.h"
+#include "splatrig/io/file_bytes.h"
 #include "splatrig/io/splat_file.h"
+#include "splatrig/motion/gltf_clip.h"
 
 namespace splatrig::cli {
 
@@ -17,7 +18,35 @@ struct InfoArgs {
   bool json = false;
 };
 
+// A .glb/.gltf motion clip: its animations (GLB splats are not read yet).
+int info_gltf_clip(const InfoArgs& a) {
+  Result<motion::GltfClip> clip = motion::read_gltf_clip(a.input);
+  if (!clip) return report(clip.status());
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["format"] = "splatrig.info/1";
+    j["file"] = a.input;
+    j["file_format"] = "gltf-clip";
+    j["nodes"] = clip->nodes.size();
+    j["joints"] = clip->joints.size();
+    nlohmann::ordered_json anims = nlohmann::ordered_json::array();
+    for (const motion::GltfAnimation& an : clip->animations)
+      anims.push_back({{"name", an.name},
+                       {"channels", an.channels.size()},
+                       {"key_times", an.key_times.size()},
+                       {"start_s", an.start_s},
+                       {"end_s", an.end_s}});
+    j["animations"] = anims;
+    std::printf("%s\n", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
+    return kExitOk;
+  }
+  std::printf("file:          %s\n%s", a.input.c_str(), motion::describe_gltf_clip(*clip).c_str());
+  return kExitOk;
+}
+
 int run_info(const InfoArgs& a) {
+  if (const std::string e = io::lower_extension(a.input); e == ".glb" || e == ".gltf")
+    return info_gltf_clip(a);
   Result<io::LoadedSplats> loaded = io::read_splat_file(a.input);
   if (!loaded) return report(loaded.status());
   const GaussianCloud& c = loaded->cloud;
@@ -89,8 +118,13 @@ int run_info(const InfoArgs& a) {
 void add_info_command(CLI::App& app, Action& run) {
   auto args = std::make_shared<InfoArgs>();
   CLI::App* sub = app.add_subcommand(
-      "info", "Print what a splat file holds: count, SH degree, bounds, extent, properties.");
-  sub->add_option("FILE", args->input, "Splat file (.ply, .splat)")->required();
+      "info",
+      "Print what a splat file holds: count, SH degree, bounds, extent, properties; for a glTF "
+      "motion clip (.glb, .gltf) its nodes, joints and animations (name, channels, key times, "
+      "duration), the names `transfer --animation` takes.");
+  sub->add_option("FILE", args->input,
+                  "Splat file (.ply, .compressed.ply, .splat) or glTF clip (.glb, .gltf)")
+      ->required();
   sub->add_flag("--json", args->json, "Print JSON (\"format\": \"splatrig.info/1\") instead");
   sub->footer(kExitCodeHelp);
   sub->callback([args, &run] { run = [args] { return run_info(*args); }; });

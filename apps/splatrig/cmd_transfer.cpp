@@ -1,5 +1,7 @@
-// splatrig transfer SOURCE(video|bvh) --rig RIG_DIR -o motion.json [--model lite|full|heavy]
-//   [--fps F] [--start S] [--end E] [--every N] [--skeletons S.json] [--map MAP.json]
+// splatrig transfer SOURCE(video|bvh|glb|gltf) --rig RIG_DIR -o motion.json [--model
+// lite|full|heavy]
+//   [--animation NAME|INDEX] [--fps F] [--start S] [--end E] [--every N] [--skeletons S.json]
+//   [--map MAP.json]
 //   [--smooth R] [--partial] [--side-by-side OUT.mp4|gif] [--threads N]
 #include <cmath>
 #include <cstdio>
@@ -28,7 +30,7 @@ namespace splatrig::cli {
 namespace {
 
 struct TransferArgs {
-  std::string source, rig, output, model = "full", skeletons, map, side_by_side;
+  std::string source, rig, output, model = "full", skeletons, map, side_by_side, animation;
   double fps = 0, start = 0, end = std::numeric_limits<double>::infinity();
   int every = 0, smooth = 0, threads = 0, height = 480;
   bool partial = false;
@@ -37,18 +39,20 @@ struct TransferArgs {
 // Every-N from --every, else from --fps against the source rate, else 1.
 int sampling_step(const TransferArgs& a, double source_fps) {
   if (a.every > 0) return a.every;
-  if (a.fps > 0 && source_fps > 0) return std::max(1, static_cast<int>(std::lround(source_fps / a.fps)));
+  if (a.fps > 0 && source_fps > 0)
+    return std::max(1, static_cast<int>(std::lround(source_fps / a.fps)));
   return 1;
 }
 
 Status write_side_by_side(const TransferArgs& a, const rig::RigData& rig,
-                          const motion::TransferResult& tr, const std::vector<pose::PoseResult>& poses,
-                          int every) {
+                          const motion::TransferResult& tr,
+                          const std::vector<pose::PoseResult>& poses, int every) {
   Result<std::unique_ptr<io::VideoReader>> reader = io::VideoReader::open(a.source);
   if (!reader) return reader.status();
   const int h = a.height;
   const int aw = (h * 3 / 4) & ~1;
-  const int vw = static_cast<int>(std::lround(static_cast<double>((*reader)->width()) * h / (*reader)->height()));
+  const int vw = static_cast<int>(
+      std::lround(static_cast<double>((*reader)->width()) * h / (*reader)->height()));
   auto writer = io::open_animation(a.side_by_side, {vw + aw, h, tr.motion.fps});
   if (!writer) return writer.status();
   const auto rest = rig::rig_joint_positions(rig.skeleton);
@@ -72,10 +76,13 @@ Status write_side_by_side(const TransferArgs& a, const rig::RigData& rig,
     io::Image video = (*f)->image;
     pose::draw_pose(video, poses[k]);
     // Dual-quaternion skinning with the rig's smooth weights (hard when it has none).
-    if (Status s = pose_avatar(rig, rest, tr.poses[k], rig::Skinning::kDualQuaternion, a.threads, posed); !s)
+    if (Status s =
+            pose_avatar(rig, rest, tr.poses[k], rig::Skinning::kDualQuaternion, a.threads, posed);
+        !s)
       return s;
     if (Status s = renderer.render(posed, camera, ro, &frame); !s) return s;
-    if (Status s = (*writer)->add_frame(side_by_side(video, render::to_image(frame), h)); !s) return s;
+    if (Status s = (*writer)->add_frame(side_by_side(video, render::to_image(frame), h)); !s)
+      return s;
     bar.advance();
     ++k;
   }
@@ -91,11 +98,16 @@ int run_transfer(const TransferArgs& a) {
   if (!(a.start >= 0) || !(a.end > a.start))
     return report(usage_error("--start/--end: need 0 <= start < end (seconds)"));
   if (a.fps < 0 || !std::isfinite(a.fps)) return report(usage_error("--fps must be > 0"));
-  const bool bvh = io::lower_extension(a.source) == ".bvh";
-  if (bvh && !a.side_by_side.empty())
+  const std::string ext = io::lower_extension(a.source);
+  const bool bvh = ext == ".bvh";
+  const bool gltf = ext == ".glb" || ext == ".gltf";
+  if ((bvh || gltf) && !a.side_by_side.empty())
     return report(usage_error("--side-by-side needs a video source"));
+  if (!gltf && !a.animation.empty())
+    return report(usage_error("--animation is for glTF sources (.glb, .gltf)"));
   if (!a.side_by_side.empty())
-    if (Result<io::AnimationKind> k = io::animation_kind(a.side_by_side); !k) return report(k.status());
+    if (Result<io::AnimationKind> k = io::animation_kind(a.side_by_side); !k)
+      return report(k.status());
   Result<rig::RigData> rig = rig::read_rig_dir(a.rig);
   if (!rig) return report(rig.status());
 
@@ -117,8 +129,21 @@ int run_transfer(const TransferArgs& a) {
     Result<motion::SourceFrames> f = motion::frames_from_bvh(*clip, *map, a.start, a.end, every);
     if (!f) return report(f.status());
     frames = std::move(*f);
+  } else if (gltf) {
+    if (a.every > 0)
+      return report(usage_error("--every is for BVH and video sources (glTF: --fps)"));
+    Result<motion::GltfClip> clip = motion::read_gltf_clip(a.source);
+    if (!clip) return report(clip.status());
+    Result<int> anim = motion::find_animation(*clip, a.animation);
+    if (!anim) return report(anim.status());
+    Result<motion::BvhMapping> map = motion::map_gltf_joints(*clip, a.map);
+    if (!map) return report(map.status());
+    Result<motion::SourceFrames> f =
+        motion::frames_from_gltf(*clip, *anim, *map, a.start, a.end, a.fps);
+    if (!f) return report(f.status());
+    frames = std::move(*f);
   } else {
-    if (!a.map.empty()) return report(usage_error("--map is for BVH sources"));
+    if (!a.map.empty()) return report(usage_error("--map is for BVH and glTF sources"));
     Result<std::unique_ptr<io::VideoReader>> probe = io::VideoReader::open(a.source);
     if (!probe) return report(probe.status());
     every = sampling_step(a, (*probe)->fps());
@@ -134,7 +159,8 @@ int run_transfer(const TransferArgs& a) {
     to.threads = a.threads;
     to.partial = a.partial;
     std::unique_ptr<ProgressBar> bar;
-    if (hint > 0) bar = std::make_unique<ProgressBar>("track", std::max<std::int64_t>(1, hint / every));
+    if (hint > 0)
+      bar = std::make_unique<ProgressBar>("track", std::max<std::int64_t>(1, hint / every));
     to.progress = [&](int, std::int64_t) {
       if (bar) bar->advance();
     };
@@ -153,22 +179,25 @@ int run_transfer(const TransferArgs& a) {
   Result<motion::TransferResult> tr = motion::transfer(rig->skeleton, frames, ro);
   if (!tr) return report(tr.status());
   OutputGuard guard;
-  if (Status s = guard.add(rig::write_motion_json(tr->motion, a.output), a.output); !s) return report(s);
+  if (Status s = guard.add(rig::write_motion_json(tr->motion, a.output), a.output); !s)
+    return report(s);
   if (!a.skeletons.empty()) {
     const std::string text = motion::skeletons_json(rig->skeleton, frames, *tr);
     if (Status s = guard.add(write_text_file(a.skeletons, text), a.skeletons); !s) return report(s);
   }
   if (!a.side_by_side.empty())
-    if (Status s = guard.add(write_side_by_side(a, *rig, *tr, detections, every), a.side_by_side); !s)
+    if (Status s = guard.add(write_side_by_side(a, *rig, *tr, detections, every), a.side_by_side);
+        !s)
       return report(s);
   guard.keep();
-  std::printf("frames %zu at %.3g fps (%d filled: no person there), limb bones vs the source: "
-              "mean %.2f deg, 95th percentile %.2f deg, max %.2f deg over %d bone-frames\n",
-              tr->motion.frames.size(), tr->motion.fps, filled, tr->limb_error.mean_deg,
-              tr->limb_error.p95_deg, tr->limb_error.max_deg, tr->limb_error.bones);
+  std::printf(
+      "frames %zu at %.3g fps (%d filled: no person there), limb bones vs the source: "
+      "mean %.2f deg, 95th percentile %.2f deg, max %.2f deg over %d bone-frames\n",
+      tr->motion.frames.size(), tr->motion.fps, filled, tr->limb_error.mean_deg,
+      tr->limb_error.p95_deg, tr->limb_error.max_deg, tr->limb_error.bones);
   std::fprintf(stderr, "splatrig: wrote %s (%zu frames from %s)%s%s\n", a.output.c_str(),
-               tr->motion.frames.size(), a.source.c_str(),
-               a.side_by_side.empty() ? "" : " and ", a.side_by_side.c_str());
+               tr->motion.frames.size(), a.source.c_str(), a.side_by_side.empty() ? "" : " and ",
+               a.side_by_side.c_str());
   return kExitOk;
 }
 
@@ -186,22 +215,30 @@ void add_transfer_command(CLI::App& app, Action& run) {
       "torso yaw and lean, limbs with a hinge-consistent roll. Writes motion.json "
       "(splatrig.motion/1 with per-frame times; `splatrig animate RIG motion.json -o out.mp4` "
       "renders it) and prints how far the rig's limb bones are from the source's.");
-  sub->add_option("SOURCE", args->source, "A video (anything FFmpeg reads) or a .bvh file")->required();
+  sub->add_option("SOURCE", args->source,
+                  "A video (anything FFmpeg reads), a .bvh file or a glTF animation clip (.glb, "
+                  ".gltf: its skin's joints mapped by name, Mixamo, VRM humanoid, ...)")
+      ->required();
+  sub->add_option("--animation", args->animation,
+                  "glTF: the animation to use, by name or index (default the first; `splatrig "
+                  "info CLIP.glb` lists them)");
   sub->add_option("--rig", args->rig, "Rig directory (from `rig` or `bind`)")->required();
   sub->add_option("-o,--output", args->output, "motion.json to write (atomic)")->required();
   sub->add_option("--model", args->model, "Video: BlazePose landmark model, lite, full or heavy")
       ->capture_default_str();
   sub->add_option("--fps", args->fps,
-                  "Sample the source at about this rate (every round(source fps / F)-th frame)");
+                  "Sample the source at about this rate (every round(source fps / F)-th frame; "
+                  "glTF: every 1/F s, default its key times)");
   sub->add_option("--every", args->every, "Use every N-th frame (overrides --fps)")
       ->check(CLI::Range(1, 100000));
   sub->add_option("--start", args->start, "Start time, seconds")->capture_default_str();
   sub->add_option("--end", args->end, "End time, seconds (default: the end)");
-  sub->add_option("--skeletons", args->skeletons,
-                  "Also write the retargeted skeleton per frame (splatrig.skeletons/1) for checking");
+  sub->add_option(
+      "--skeletons", args->skeletons,
+      "Also write the retargeted skeleton per frame (splatrig.skeletons/1) for checking");
   sub->add_option("--map", args->map,
-                  "BVH: joint map {\"format\": \"splatrig.bvh_map/1\", \"joints\": {\"left_hip\": "
-                  "\"MyThigh\", ...}}");
+                  "BVH or glTF: joint map {\"format\": \"splatrig.bvh_map/1\", \"joints\": "
+                  "{\"left_hip\": \"MyThigh\", ...}}");
   sub->add_option("--smooth", args->smooth,
                   "Smooth the rotations over +-R frames (centred quaternion average; 0 off)")
       ->check(CLI::Range(0, 100));

@@ -1,6 +1,7 @@
 // BVH joint names -> MediaPipe's 33 landmarks: built-in tables for the common skeletons, a user
 // map file to override them.
 #include <cstddef>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <span>
 #include <string>
@@ -71,11 +72,18 @@ const Candidates kTable[] = {
 
 constexpr int kCoreJoints[] = {11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28};
 
-// Normalised name -> first non-End-Site joint with it.
-std::unordered_map<std::string, int> name_index(const BvhClip& clip) {
+// A skeleton's joint names and which of them may stand for a landmark (not a BVH End Site).
+struct NamedJoints {
+  std::span<const std::string> names;
+  std::span<const std::uint8_t> eligible;
+  std::string_view kind;  // "BVH", "glTF": in messages
+};
+
+// Normalised name -> first eligible joint with it.
+std::unordered_map<std::string, int> name_index(const NamedJoints& joints) {
   std::unordered_map<std::string, int> index;
-  for (std::size_t i = 0; i < clip.joints.size(); ++i)
-    if (!clip.joints[i].end_site) index.emplace(normalise(clip.joints[i].name), static_cast<int>(i));
+  for (std::size_t i = 0; i < joints.names.size(); ++i)
+    if (joints.eligible[i]) index.emplace(normalise(joints.names[i]), static_cast<int>(i));
   return index;
 }
 
@@ -83,7 +91,7 @@ Status map_error(const std::string& file, const std::string& message) {
   return format_error(message).with_file(file);
 }
 
-Status apply_user_map(const BvhClip& clip, const std::string& path, BvhMapping& mapping) {
+Status apply_user_map(const NamedJoints& skeleton, const std::string& path, BvhMapping& mapping) {
   Result<io::FileBytes> bytes = io::FileBytes::open(path);
   if (!bytes) return bytes.status();
   const auto span = bytes->bytes();
@@ -97,7 +105,7 @@ Status apply_user_map(const BvhClip& clip, const std::string& path, BvhMapping& 
   const auto joints = root.find("joints");
   if (joints == root.end() || !joints->is_object())
     return map_error(path, "joints: expected an object of MediaPipe joint name -> BVH joint name");
-  const std::unordered_map<std::string, int> normalised = name_index(clip);
+  const std::unordered_map<std::string, int> normalised = name_index(skeleton);
   for (const auto& [key, value] : joints->items()) {
     const std::optional<int> id = rig::joint_from_name(key);
     if (!id || *id < 0 || *id >= rig::kMediaPipeJointCount)
@@ -107,15 +115,17 @@ Status apply_user_map(const BvhClip& clip, const std::string& path, BvhMapping& 
       continue;
     }
     if (!value.is_string())
-      return map_error(path, "joints." + key + ": expected a BVH joint name or null");
+      return map_error(path, "joints." + key + ": expected a " + std::string(skeleton.kind) +
+                                 " joint name or null");
     const std::string want = value.get<std::string>();
     int found = -1;
-    for (std::size_t i = 0; i < clip.joints.size() && found < 0; ++i)
-      if (!clip.joints[i].end_site && clip.joints[i].name == want) found = static_cast<int>(i);
+    for (std::size_t i = 0; i < skeleton.names.size() && found < 0; ++i)
+      if (skeleton.eligible[i] && skeleton.names[i] == want) found = static_cast<int>(i);
     if (found < 0)
       if (auto it = normalised.find(normalise(want)); it != normalised.end()) found = it->second;
     if (found < 0)
-      return map_error(path, "joints." + key + ": the BVH file has no joint named \"" + want + "\"");
+      return map_error(path, "joints." + key + ": the " + std::string(skeleton.kind) +
+                                 " file has no joint named \"" + want + "\"");
     mapping.joint[static_cast<std::size_t>(*id)] = found;
   }
   return Status::ok();
@@ -123,10 +133,14 @@ Status apply_user_map(const BvhClip& clip, const std::string& path, BvhMapping& 
 
 }  // namespace
 
-Result<BvhMapping> map_bvh_joints(const BvhClip& clip, const std::string& user_map_json_path) {
+Result<BvhMapping> map_named_joints(std::span<const std::string> names,
+                                    std::span<const std::uint8_t> eligible, std::string_view kind,
+                                    const std::string& source_name,
+                                    const std::string& user_map_json_path) {
+  const NamedJoints joints{names, eligible, kind};
   BvhMapping mapping;
   mapping.joint.fill(-1);
-  const std::unordered_map<std::string, int> index = name_index(clip);
+  const std::unordered_map<std::string, int> index = name_index(joints);
   for (const Candidates& c : kTable) {
     for (std::string_view name : c.names) {
       if (name.empty()) break;
@@ -137,7 +151,7 @@ Result<BvhMapping> map_bvh_joints(const BvhClip& clip, const std::string& user_m
     }
   }
   if (!user_map_json_path.empty())
-    if (Status s = apply_user_map(clip, user_map_json_path, mapping); !s) return s;
+    if (Status s = apply_user_map(joints, user_map_json_path, mapping); !s) return s;
 
   std::string missing;
   for (int id : kCoreJoints) {
@@ -146,19 +160,19 @@ Result<BvhMapping> map_bvh_joints(const BvhClip& clip, const std::string& user_m
   }
   if (missing.empty()) return mapping;
 
-  std::vector<bool> used(clip.joints.size(), false);
+  std::vector<bool> used(names.size(), false);
   for (int j : mapping.joint)
     if (j >= 0) used[static_cast<std::size_t>(j)] = true;
   std::string unknown;
   int listed = 0, more = 0;
   constexpr int kMaxListed = 24;  // MakeHuman rigs have ~160 joints: keep the line readable
-  for (std::size_t i = 0; i < clip.joints.size(); ++i) {
-    if (clip.joints[i].end_site || used[i]) continue;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (!eligible[i] || used[i]) continue;
     if (listed == kMaxListed) {
       ++more;
       continue;
     }
-    std::string name = clip.joints[i].name.substr(0, 40);  // one short line whatever the file
+    std::string name = names[i].substr(0, 40);  // one short line whatever the file
     for (char& ch : name)
       if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) ch = '?';
     unknown += (unknown.empty() ? "" : ", ") + name;
@@ -166,12 +180,23 @@ Result<BvhMapping> map_bvh_joints(const BvhClip& clip, const std::string& user_m
   }
   if (more > 0) unknown += " and " + std::to_string(more) + " more";
   Status s = format_error(
-      "cannot map the BVH skeleton onto MediaPipe joints: no joint found for " + missing +
-      "; BVH joints not recognised: " + (unknown.empty() ? "none" : unknown) +
+      "cannot map the " + std::string(kind) +
+      " skeleton onto MediaPipe joints: no joint found for " + missing + "; " + std::string(kind) +
+      " joints not recognised: " + (unknown.empty() ? "none" : unknown) +
       "; give a joint map with --map map.json ({\"format\": \"" + kMapFormat +
-      "\", \"joints\": {\"left_hip\": \"<BVH joint name>\", ...}})");
-  if (!clip.source_name.empty()) s.with_file(clip.source_name);
+      "\", \"joints\": {\"left_hip\": \"<" + std::string(kind) + " joint name>\", ...}})");
+  if (!source_name.empty()) s.with_file(source_name);
   return s;
+}
+
+Result<BvhMapping> map_bvh_joints(const BvhClip& clip, const std::string& user_map_json_path) {
+  std::vector<std::string> names;
+  std::vector<std::uint8_t> eligible;
+  for (const BvhJoint& j : clip.joints) {
+    names.push_back(j.name);
+    eligible.push_back(j.end_site ? 0 : 1);
+  }
+  return map_named_joints(names, eligible, "BVH", clip.source_name, user_map_json_path);
 }
 
 }  // namespace splatrig::motion

@@ -20,30 +20,59 @@ SourceFrames frames_from_track(const PoseTrack& track) {
   return s;
 }
 
-Result<SourceFrames> frames_from_bvh(const BvhClip& clip, const BvhMapping& mapping,
-                                     double start_s, double end_s, int every) {
+namespace {
+
+// Rig axes for a source in its own frame: up is the axis nearest to hips -> shoulders in the
+// rest pose (rest_lm; +y when the rest does not tell), left is the first frame's left hip minus
+// right hip, made perpendicular to up; facing = left x up.
+Result<Eigen::Matrix3d> source_to_rig(const std::array<std::optional<Eigen::Vector3d>, 33>& rest_lm,
+                                      const std::array<std::optional<Eigen::Vector3d>, 33>& first,
+                                      const std::string& source) {
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  if (rest_lm[23] && rest_lm[24] && rest_lm[11] && rest_lm[12]) {
+    const Eigen::Vector3d v =
+        0.5 * (*rest_lm[11] + *rest_lm[12]) - 0.5 * (*rest_lm[23] + *rest_lm[24]);
+    Eigen::Index axis = 0;
+    v.cwiseAbs().maxCoeff(&axis);
+    if (v.norm() > 0) up = Eigen::Vector3d::Unit(axis) * (v[axis] > 0 ? 1.0 : -1.0);
+  }
+  if (!first[23] || !first[24])
+    return format_error(source + ": the hips (left_hip, right_hip) are not mapped");
+  Eigen::Vector3d left = *first[23] - *first[24];
+  left -= left.dot(up) * up;
+  if (left.norm() < 1e-9)
+    return format_error(source + ": the hips coincide in the first frame used");
+  left.normalize();
+  Eigen::Matrix3d to_rig;
+  to_rig.row(0) = left.transpose();
+  to_rig.row(1) = up.transpose();
+  to_rig.row(2) = left.cross(up).transpose();
+  return to_rig;
+}
+
+ObservedJoints observed(const Eigen::Matrix3d& to_rig,
+                        const std::array<std::optional<Eigen::Vector3d>, 33>& lm) {
+  ObservedJoints o;
+  for (std::size_t j = 0; j < 33; ++j)
+    if (lm[j]) o[j] = to_rig * *lm[j];
+  return o;
+}
+
+}  // namespace
+
+Result<SourceFrames> frames_from_bvh(const BvhClip& clip, const BvhMapping& mapping, double start_s,
+                                     double end_s, int every) {
   if (every < 1) return usage_error("--every must be >= 1");
   SourceFrames s;
   s.source = clip.source_name;
   s.fps = 1.0 / clip.frame_time_s / every;
-  Eigen::Matrix3d to_rig = Eigen::Matrix3d::Identity();
-  bool have_facing = false;
   // Up: BVH files are usually +y up, but some (MakeHuman's, from Blender) are +z up. The rest
-  // pose (every channel 0) stands the skeleton up in its file frame: hips → shoulders (or head),
-  // snapped to the nearest axis.
-  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
-  {
-    BvhClip rest = clip;
-    rest.frame_count = 1;
-    rest.values.assign(static_cast<std::size_t>(clip.channel_count), 0.0);
-    const auto lm = bvh_landmarks(rest, mapping, 0);
-    if (lm[23] && lm[24] && lm[11] && lm[12]) {
-      const Eigen::Vector3d v = 0.5 * (*lm[11] + *lm[12]) - 0.5 * (*lm[23] + *lm[24]);
-      Eigen::Index axis = 0;
-      v.cwiseAbs().maxCoeff(&axis);
-      if (v.norm() > 0) up = Eigen::Vector3d::Unit(axis) * (v[axis] > 0 ? 1.0 : -1.0);
-    }
-  }
+  // pose (every channel 0) stands the skeleton up in its file frame.
+  BvhClip rest = clip;
+  rest.frame_count = 1;
+  rest.values.assign(static_cast<std::size_t>(clip.channel_count), 0.0);
+  const auto rest_lm = bvh_landmarks(rest, mapping, 0);
+  std::optional<Eigen::Matrix3d> to_rig;
   int in_range = 0;
   for (int f = 0; f < clip.frame_count; ++f) {
     const double t = f * clip.frame_time_s;
@@ -51,29 +80,64 @@ Result<SourceFrames> frames_from_bvh(const BvhClip& clip, const BvhMapping& mapp
     if (t >= end_s) break;
     if (in_range++ % every != 0) continue;
     const std::array<std::optional<Eigen::Vector3d>, 33> lm = bvh_landmarks(clip, mapping, f);
-    if (!have_facing) {
-      if (!lm[23] || !lm[24])
-        return format_error(clip.source_name + ": the hips (left_hip, right_hip) are not mapped");
-      Eigen::Vector3d left = *lm[23] - *lm[24];
-      left -= left.dot(up) * up;
-      if (left.norm() < 1e-9)
-        return format_error(clip.source_name + ": the hips coincide in the first frame used");
-      left.normalize();
-      const Eigen::Vector3d facing = left.cross(up);
-      to_rig.row(0) = left.transpose();
-      to_rig.row(1) = up.transpose();
-      to_rig.row(2) = facing.transpose();
-      have_facing = true;
+    if (!to_rig) {
+      Result<Eigen::Matrix3d> r = source_to_rig(rest_lm, lm, clip.source_name);
+      if (!r) return r.status();
+      to_rig = *r;
     }
-    ObservedJoints o;
-    for (std::size_t j = 0; j < 33; ++j)
-      if (lm[j]) o[j] = to_rig * *lm[j];
-    s.frames.push_back(o);
+    s.frames.push_back(observed(*to_rig, lm));
     s.t_s.push_back(t);
     s.filled.push_back(false);
   }
   if (s.frames.empty())
     return format_error(clip.source_name + ": no frame in the requested time range");
+  return s;
+}
+
+Result<SourceFrames> frames_from_gltf(const GltfClip& clip, int animation,
+                                      const BvhMapping& mapping, double start_s, double end_s,
+                                      double fps) {
+  if (animation < 0 || static_cast<std::size_t>(animation) >= clip.animations.size())
+    return usage_error("glTF: no animation " + std::to_string(animation));
+  if (!(fps >= 0) || !std::isfinite(fps)) return usage_error("--fps must be > 0");
+  const GltfAnimation& anim = clip.animations[static_cast<std::size_t>(animation)];
+  std::vector<double> times;
+  if (fps > 0) {
+    const double t0 = std::max(start_s, anim.start_s);
+    const double t1 = std::min(end_s, anim.end_s);
+    for (std::int64_t k = 0;; ++k) {
+      const double t = t0 + static_cast<double>(k) / fps;
+      if (t > t1 + 1e-9 || t >= end_s || k > 10'000'000) break;
+      times.push_back(t);
+    }
+  } else {
+    for (const double t : anim.key_times)
+      if (t >= start_s && t < end_s) times.push_back(t);
+  }
+  if (times.empty())
+    return format_error(clip.source_name + ": no key time in the requested time range");
+  SourceFrames s;
+  s.source = clip.source_name;
+  if (fps > 0) {
+    s.fps = fps;
+  } else {
+    s.fps = times.size() > 1
+                ? static_cast<double>(times.size() - 1) / (times.back() - times.front())
+                : 30.0;
+  }
+  const auto rest_lm = gltf_landmarks(clip, mapping, gltf_world_transforms(clip, -1, 0));
+  std::optional<Eigen::Matrix3d> to_rig;
+  for (const double t : times) {
+    const auto lm = gltf_landmarks(clip, mapping, gltf_world_transforms(clip, animation, t));
+    if (!to_rig) {
+      Result<Eigen::Matrix3d> r = source_to_rig(rest_lm, lm, clip.source_name);
+      if (!r) return r.status();
+      to_rig = *r;
+    }
+    s.frames.push_back(observed(*to_rig, lm));
+    s.t_s.push_back(t);
+    s.filled.push_back(false);
+  }
   return s;
 }
 
@@ -93,14 +157,16 @@ Result<TransferResult> transfer(const rig::Skeleton& rest, const SourceFrames& s
   // squatting avatar hanging from its hips.
   const auto rest_joints = rig::rig_joint_positions(rest);
   double rest_floor = rest_joints[27].y();
-  for (int j = 27; j <= 32; ++j) rest_floor = std::min(rest_floor, rest_joints[static_cast<std::size_t>(j)].y());
+  for (int j = 27; j <= 32; ++j)
+    rest_floor = std::min(rest_floor, rest_joints[static_cast<std::size_t>(j)].y());
   for (rig::MotionFrame& f : r.motion.frames) {
     Result<rig::Pose> p = rig::pose_from_commands(f.commands);
     if (!p) return p.status();
     if (keep_feet_on_floor) {
       const rig::PosedSkeleton posed = rig::forward_kinematics(rest_joints, *p);
       double lowest = posed.position[27].y();
-      for (int j = 27; j <= 32; ++j) lowest = std::min(lowest, posed.position[static_cast<std::size_t>(j)].y());
+      for (int j = 27; j <= 32; ++j)
+        lowest = std::min(lowest, posed.position[static_cast<std::size_t>(j)].y());
       f.root_translation = Eigen::Vector3d(0, rest_floor - lowest, 0);
       p->root_translation = f.root_translation;
     }
@@ -126,7 +192,8 @@ std::string skeletons_json(const rig::Skeleton& rest, const SourceFrames& source
     for (const Eigen::Vector3d& p : posed.position) joints.push_back({p.x(), p.y(), p.z()});
     nlohmann::ordered_json observed = nlohmann::ordered_json::array();
     for (const auto& o : source.frames[k])
-      observed.push_back(o ? nlohmann::ordered_json({o->x(), o->y(), o->z()}) : nlohmann::ordered_json());
+      observed.push_back(o ? nlohmann::ordered_json({o->x(), o->y(), o->z()})
+                           : nlohmann::ordered_json());
     frames.push_back({{"t", rig::frame_time(result.motion, k)},
                       {"filled", k < source.filled.size() && source.filled[k]},
                       {"joints", joints},

@@ -13,6 +13,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -107,8 +108,15 @@ struct BvhMapping {
 // and suggesting --map map.json.
 Result<BvhMapping> map_bvh_joints(const BvhClip& clip, const std::string& user_map_json_path = "");
 
+// The same for any named skeleton: names[i] a joint's name, eligible[i] whether it may stand for
+// a landmark; kind ("BVH", "glTF") and source_name name it in messages.
+Result<BvhMapping> map_named_joints(std::span<const std::string> names,
+                                    std::span<const std::uint8_t> eligible, std::string_view kind,
+                                    const std::string& source_name,
+                                    const std::string& user_map_json_path);
+
 // The mapped joints' world positions at frame (file frame and units); nullopt where unmapped.
 std::array<std::optional<Eigen::Vector3d>, 33> bvh_landmarks(const BvhClip& clip,
-                                                              const BvhMapping& mapping, int frame);
+                                                             const BvhMapping& mapping, int frame);
 
 }  // namespace splatrig::motion

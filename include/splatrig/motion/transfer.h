@@ -1,12 +1,13 @@
-// splatrig/motion/transfer.h — motion transfer: a source (a video's pose track, a BVH clip) as
-// observed joints per frame in rig axes, and the retargeted motion for a rig.
+// splatrig/motion/transfer.h — motion transfer: a source (a video's pose track, a BVH or glTF
+// clip) as observed joints per frame in rig axes, and the retargeted motion for a rig.
 //
 // Rig axes are +y up, +z the performer's facing, +x their left. A video track is already in
 // them (pose_track.h: the performer faces the camera). A BVH clip is in the file's frame: its up
 // is the axis nearest to hips → shoulders in the rest pose (every channel 0; +y for most files,
 // +z for MakeHuman's, written from Blender); its facing is read from the first frame used
 // (left = left hip − right hip, ⊥ up; facing = left × up), and that one rotation is applied to
-// every frame, so the performer starts facing +z and later turns are kept.
+// every frame, so the performer starts facing +z and later turns are kept. A glTF clip likewise
+// (its rest: every node's own transform).
 #pragma once
 
 #include <string>
@@ -14,6 +15,7 @@
 
 #include "splatrig/core/status.h"
 #include "splatrig/motion/bvh.h"
+#include "splatrig/motion/gltf_clip.h"
 #include "splatrig/motion/pose_track.h"
 #include "splatrig/motion/retarget.h"
 #include "splatrig/rig/motion.h"
@@ -25,21 +27,28 @@ struct SourceFrames {
   std::string source;
   double fps = 30;
   std::vector<ObservedJoints> frames;
-  std::vector<double> t_s;    // per frame, seconds from the source's start
-  std::vector<bool> filled;   // per frame: no person there, interpolated (video)
+  std::vector<double> t_s;   // per frame, seconds from the source's start
+  std::vector<bool> filled;  // per frame: no person there, interpolated (video)
 };
 
 SourceFrames frames_from_track(const PoseTrack& track);
 
 // Frames of the clip with time in [start_s, end_s), every N-th. kBadFormat when none, or when the
 // first frame's hips (23, 24) are unmapped or coincide (no facing).
-Result<SourceFrames> frames_from_bvh(const BvhClip& clip, const BvhMapping& mapping,
-                                     double start_s, double end_s, int every);
+Result<SourceFrames> frames_from_bvh(const BvhClip& clip, const BvhMapping& mapping, double start_s,
+                                     double end_s, int every);
+
+// Frames of a glTF clip's animation (gltf_clip.h) with time in [start_s, end_s): at its key
+// times (fps 0) or every 1/fps seconds from the animation's start, in rig axes as a BVH clip's
+// (up from the rest pose, facing from the first frame). Errors as frames_from_bvh's.
+Result<SourceFrames> frames_from_gltf(const GltfClip& clip, int animation,
+                                      const BvhMapping& mapping, double start_s, double end_s,
+                                      double fps);
 
 struct TransferResult {
-  rig::Motion motion;           // times, filled flags and source carried over
+  rig::Motion motion;            // times, filled flags and source carried over
   std::vector<rig::Pose> poses;  // per frame
-  BoneAngleStats limb_error;    // all frames pooled: rig limb bones vs the source's
+  BoneAngleStats limb_error;     // all frames pooled: rig limb bones vs the source's
 };
 
 // Retargets every frame onto the rig's rest skeleton. keep_feet_on_floor: each frame's root
