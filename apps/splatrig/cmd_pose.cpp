@@ -113,7 +113,8 @@ void add_pose_command(CLI::App& app, Action& run) {
   sub->add_option("RIG_DIR", args->rig, "Rig directory written by `bind`")->required();
   sub->add_option("--rotate", args->rotate,
                   "JOINT:AXIS:DEG, repeatable, applied in order after --commands. JOINT: id 0..34 "
-                  "(33 pelvis, 34 neck) or name (right_hip); AXIS: x, y, z or ax,ay,az")
+                  "(33 pelvis, 34 neck) or name (right_hip, or the standard rightUpperLeg, "
+                  "mixamorig:RightUpLeg: listed below); AXIS: x, y, z or ax,ay,az")
       ->allow_extra_args(false);
   sub->add_option("--commands", args->commands_file,
                   "Commands JSON (an array of {joint, axis, angle} or splatrig.pose/1)");
@@ -132,7 +133,7 @@ void add_pose_command(CLI::App& app, Action& run) {
   sub->add_option("--yaw", args->yaw,
                   "Turn the camera about +y towards the avatar's left, degrees (default 0: front)");
   add_render_settings(sub, &args->settings, kDefaultSide);
-  sub->footer(kExitCodeHelp);
+  sub->footer(joint_names_help() + "\n\n" + kExitCodeHelp);
   sub->callback([args, &run] { run = [args] { return run_pose(*args); }; });
 }
 

@@ -362,4 +362,16 @@ Status write_rig_dir_all_or_nothing(const rig::RigData& rig, const std::string& 
   return Status::ok();
 }
 
+std::string joint_names_help() {
+  std::string out =
+      "Joints (id name, and the standard bone names commands also take, VRM humanoid = "
+      "Mixamo):";
+  for (int j = 0; j < rig::kRigJointCount; ++j) {
+    out += (j ? ", " : " ") + std::to_string(j) + " " + rig::joint_name(j);
+    if (const char* vrm = rig::vrm_bone_name(j))
+      out += std::string(" = ") + vrm + " = mixamorig:" + rig::mixamo_bone_name(j);
+  }
+  return out + ".";
+}
+
 }  // namespace splatrig::cli

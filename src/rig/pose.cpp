@@ -75,10 +75,11 @@ Result<RotationCommand> parse_command_string(std::string_view text) {
     return usage_error("rotation \"" + whole + "\": " + what +
                        " (expected JOINT:AXIS:DEGREES, e.g. 24:x:-75 or 24:0.2,1,0:30)");
   };
-  const auto c1 = text.find(':');
-  const auto c2 = c1 == std::string_view::npos ? c1 : text.find(':', c1 + 1);
-  if (c2 == std::string_view::npos || text.find(':', c2 + 1) != std::string_view::npos)
-    return fail("needs exactly three ':'-separated fields");
+  // Fields split from the right: a joint name may carry a "prefix:" (mixamorig:LeftArm).
+  const auto c2 = text.rfind(':');
+  const auto c1 = c2 == std::string_view::npos || c2 == 0 ? std::string_view::npos
+                                                           : text.rfind(':', c2 - 1);
+  if (c1 == std::string_view::npos) return fail("needs exactly three ':'-separated fields");
   RotationCommand c;
   Result<int> joint = joint_from_text(text.substr(0, c1));
   if (!joint) return fail(joint.status().message());

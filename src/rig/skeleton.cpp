@@ -21,6 +21,53 @@ constexpr std::array<const char*, kRigJointCount> kJointNames = {
     "left_knee",   "right_knee",      "left_ankle",       "right_ankle",    "left_heel",
     "right_heel",  "left_foot_index", "right_foot_index", "pelvis",         "neck"};
 
+// Standard names of the joints a humanoid rig shares with ours: the VRM humanoid bone (VRM 1.0,
+// vrm-specification humanoid.md) and Mixamo's ("mixamorig:" dropped) of the bone that starts at
+// the joint; nullptr where there is none (face points, heels). MediaPipe's shoulder is the upper
+// arm's start (VRM leftUpperArm, Mixamo LeftArm: their "shoulder" is the clavicle).
+struct StandardNames {
+  int joint;
+  const char* vrm;
+  const char* mixamo;
+};
+constexpr StandardNames kStandardNames[] = {
+    {2, "leftEye", "LeftEye"},
+    {5, "rightEye", "RightEye"},
+    {11, "leftUpperArm", "LeftArm"},
+    {12, "rightUpperArm", "RightArm"},
+    {13, "leftLowerArm", "LeftForeArm"},
+    {14, "rightLowerArm", "RightForeArm"},
+    {15, "leftHand", "LeftHand"},
+    {16, "rightHand", "RightHand"},
+    {17, "leftLittleProximal", "LeftHandPinky1"},
+    {18, "rightLittleProximal", "RightHandPinky1"},
+    {19, "leftIndexProximal", "LeftHandIndex1"},
+    {20, "rightIndexProximal", "RightHandIndex1"},
+    {21, "leftThumbProximal", "LeftHandThumb2"},
+    {22, "rightThumbProximal", "RightHandThumb2"},
+    {23, "leftUpperLeg", "LeftUpLeg"},
+    {24, "rightUpperLeg", "RightUpLeg"},
+    {25, "leftLowerLeg", "LeftLeg"},
+    {26, "rightLowerLeg", "RightLeg"},
+    {27, "leftFoot", "LeftFoot"},
+    {28, "rightFoot", "RightFoot"},
+    {31, "leftToes", "LeftToeBase"},
+    {32, "rightToes", "RightToeBase"},
+    {kPelvis, "hips", "Hips"},
+    {kNeck, "neck", "Neck"},
+};
+
+bool equal_ignoring_case(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const auto lower = [](char c) {
+      return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c;
+    };
+    if (lower(a[i]) != lower(b[i])) return false;
+  }
+  return true;
+}
+
 // MediaPipe POSE_CONNECTIONS (mediapipe/python/solutions/pose_connections.py), each sorted.
 constexpr std::array<JointPair, 35> kMediaPipeConnections = {{
     {0, 1},   {1, 2},   {2, 3},   {3, 7},   {0, 4},   {4, 5},   {5, 6},   {6, 8},   {9, 10},
@@ -109,7 +156,25 @@ const char* joint_name(int joint) {
 std::optional<int> joint_from_name(std::string_view name) {
   for (int j = 0; j < kRigJointCount; ++j)
     if (name == kJointNames[j]) return j;
+  for (const StandardNames& n : kStandardNames)
+    if (equal_ignoring_case(name, n.vrm)) return n.joint;
+  if (const std::size_t colon = name.rfind(':'); colon != std::string_view::npos)
+    name.remove_prefix(colon + 1);  // "mixamorig:LeftArm"
+  for (const StandardNames& n : kStandardNames)
+    if (equal_ignoring_case(name, n.mixamo)) return n.joint;
   return std::nullopt;
+}
+
+const char* vrm_bone_name(int joint) {
+  for (const StandardNames& n : kStandardNames)
+    if (n.joint == joint) return n.vrm;
+  return nullptr;
+}
+
+const char* mixamo_bone_name(int joint) {
+  for (const StandardNames& n : kStandardNames)
+    if (n.joint == joint) return n.mixamo;
+  return nullptr;
 }
 
 std::span<const JointPair> mediapipe_connections() {
@@ -349,6 +414,8 @@ std::string skeleton_to_json(const Skeleton& skeleton) {
     nlohmann::ordered_json e;
     e["id"] = id;
     e["name"] = kJointNames[id];
+    if (const char* vrm = vrm_bone_name(id)) e["vrm"] = vrm;
+    if (const char* mixamo = mixamo_bone_name(id)) e["mixamo"] = std::string("mixamorig:") + mixamo;
     e["position"] = {p.x(), p.y(), p.z()};
     joints.push_back(e);
   }

@@ -1,6 +1,8 @@
 // The joint tree, bone sets, and skeleton JSON (round trips and every bad-input case).
 #include "splatrig/rig/skeleton.h"
 
+#include "splatrig/rig/pose.h"
+
 #include <gtest/gtest.h>
 
 #include <set>
@@ -255,6 +257,46 @@ TEST(SkeletonJson, MissingFileIsUnreadable) {
   Result<Skeleton> r = read_skeleton_json(dir.file("nope.json"));
   ASSERT_FALSE(r.is_ok());
   EXPECT_EQ(r.status().code(), ErrorCode::kUnreadable);
+}
+
+}  // namespace
+}  // namespace splatrig::rig
+
+namespace splatrig::rig {
+namespace {
+
+// Standard bone names: VRM humanoid and Mixamo (prefix or not, any case) name the same joints as
+// ours; clavicles and heads are not joints of this rig; the skeleton JSON carries both names.
+TEST(JointNames, StandardNamesParseAndAreWritten) {
+  EXPECT_EQ(joint_from_name("left_shoulder"), 11);
+  EXPECT_EQ(joint_from_name("leftUpperArm"), 11);
+  EXPECT_EQ(joint_from_name("mixamorig:LeftArm"), 11);
+  EXPECT_EQ(joint_from_name("LeftArm"), 11);
+  EXPECT_EQ(joint_from_name("rightupperleg"), 24);
+  EXPECT_EQ(joint_from_name("mixamorig:RightUpLeg"), 24);
+  EXPECT_EQ(joint_from_name("hips"), kPelvis);
+  EXPECT_EQ(joint_from_name("mixamorig:Neck"), kNeck);
+  EXPECT_EQ(joint_from_name("leftToes"), 31);
+  EXPECT_EQ(joint_from_name("LeftShoulder"), std::nullopt);  // Mixamo's clavicle
+  EXPECT_EQ(joint_from_name("leftShoulder"), std::nullopt);  // VRM's clavicle
+  EXPECT_EQ(joint_from_name("Left_Shoulder"), std::nullopt);  // ours are exact
+  EXPECT_EQ(joint_from_name("head"), std::nullopt);
+  for (int j = 0; j < kRigJointCount; ++j) {
+    if (const char* v = vrm_bone_name(j)) {
+      EXPECT_EQ(joint_from_name(v), j) << v;
+      EXPECT_EQ(joint_from_name(std::string("mixamorig:") + mixamo_bone_name(j)), j);
+    } else {
+      EXPECT_EQ(mixamo_bone_name(j), nullptr) << j;
+    }
+  }
+  const std::string text = skeleton_to_json(testing::t_pose_skeleton());
+  EXPECT_NE(text.find("\"name\": \"left_hip\",\n      \"vrm\": \"leftUpperLeg\",\n      \"mixamo\": "
+                      "\"mixamorig:LeftUpLeg\""),
+            std::string::npos)
+      << text.substr(0, 400);
+  Result<RotationCommand> c = parse_command_string("mixamorig:LeftForeArm:x:30");
+  ASSERT_TRUE(c) << c.status().to_string();
+  EXPECT_EQ(c->joint, 13);
 }
 
 }  // namespace

@@ -36,8 +36,16 @@ inline constexpr int kRigJointCount = 35;
 // "nose", "left_eye_inner", ..., "right_foot_index" for 0..32, "pelvis", "neck" for 33, 34;
 // nullptr for any other id.
 const char* joint_name(int joint);
-// The id of a joint name (exact, lower case as above), or nullopt.
+// The id of a joint name, or nullopt: our names (exact, lower case as above), or the standard
+// name of the bone that starts at the joint, case-insensitively: VRM humanoid ("leftUpperArm" =
+// 11 left_shoulder, "hips" = 33 pelvis, "neck" = 34) or Mixamo, with or without its prefix
+// ("mixamorig:LeftArm" = 11, "LeftUpLeg" = 23). A clavicle (VRM leftShoulder, Mixamo
+// LeftShoulder) or head bone is not a joint of this rig.
 std::optional<int> joint_from_name(std::string_view name);
+// The VRM humanoid / Mixamo (without "mixamorig:") name of the bone starting at a joint, or
+// nullptr where the joint has none (face points, heels).
+const char* vrm_bone_name(int joint);
+const char* mixamo_bone_name(int joint);
 
 // A joint pair. For bones of a bone set, a < b (sorted ascending), as the binding stores them.
 struct JointPair {
