@@ -28,35 +28,55 @@ constexpr float kMinDetF = 1e-6f;
 constexpr float kSettledF = 1e-10f;
 constexpr float kWellPosedF = 0.2f;
 
+// One Newton step's arithmetic, written once for the double and the float path: from A
+// (row-major) and q (unit wxyz), H's determinant, whether H is positive definite (its leading
+// minors above 0, det above min_det), q's update (q itself, renormalised, where it is not) and
+// |w|^2. Branch-free, so that the float loop over a block vectorises.
+template <class T>
+struct NewtonStep {
+  std::array<T, 4> q;
+  T step2, det;
+  bool ok;
+};
+
+template <class T>
+inline NewtonStep<T> newton_arith(const std::array<T, 9>& a, const std::array<T, 4>& q, T min_det) {
+  const T w = q[0], x = q[1], y = q[2], z = q[3];
+  const T r0 = 1 - 2 * (y * y + z * z), r1 = 2 * (x * y - w * z), r2 = 2 * (x * z + w * y),
+          r3 = 2 * (x * y + w * z), r4 = 1 - 2 * (x * x + z * z), r5 = 2 * (y * z - w * x),
+          r6 = 2 * (x * z - w * y), r7 = 2 * (y * z + w * x), r8 = 1 - 2 * (x * x + y * y);
+  const T m0 = r0 * a[0] + r3 * a[3] + r6 * a[6], m1 = r0 * a[1] + r3 * a[4] + r6 * a[7],
+          m2 = r0 * a[2] + r3 * a[5] + r6 * a[8], m3 = r1 * a[0] + r4 * a[3] + r7 * a[6],
+          m4 = r1 * a[1] + r4 * a[4] + r7 * a[7], m5 = r1 * a[2] + r4 * a[5] + r7 * a[8],
+          m6 = r2 * a[0] + r5 * a[3] + r8 * a[6], m7 = r2 * a[1] + r5 * a[4] + r8 * a[7],
+          m8 = r2 * a[2] + r5 * a[5] + r8 * a[8];
+  const T g0 = m7 - m5, g1 = m2 - m6, g2 = m3 - m1;
+  const T tr = m0 + m4 + m8;
+  const T h00 = tr - m0, h11 = tr - m4, h22 = tr - m8;
+  const T h01 = T(-0.5) * (m1 + m3), h02 = T(-0.5) * (m2 + m6), h12 = T(-0.5) * (m5 + m7);
+  const T c00 = h11 * h22 - h12 * h12, c01 = h02 * h12 - h01 * h22, c02 = h01 * h12 - h02 * h11,
+          c11 = h00 * h22 - h02 * h02, c12 = h01 * h02 - h00 * h12, c22 = h00 * h11 - h01 * h01;
+  NewtonStep<T> out;
+  out.det = h00 * c00 + h01 * c01 + h02 * c02;
+  out.ok = (h00 > 0) & (c22 > 0) & (out.det > min_det);
+  const T half_inv = out.ok ? T(0.5) / out.det : T(0);
+  const T hx = (c00 * g0 + c01 * g1 + c02 * g2) * half_inv;
+  const T hy = (c01 * g0 + c11 * g1 + c12 * g2) * half_inv;
+  const T hz = (c02 * g0 + c12 * g1 + c22 * g2) * half_inv;
+  const T nw = w - x * hx - y * hy - z * hz, nx = x + w * hx + y * hz - z * hy,
+          ny = y + w * hy + z * hx - x * hz, nz = z + w * hz + x * hy - y * hx;
+  const T inv = T(1) / std::sqrt(nw * nw + nx * nx + ny * ny + nz * nz);
+  out.q = {nw * inv, nx * inv, ny * inv, nz * inv};
+  out.step2 = 4 * (hx * hx + hy * hy + hz * hz);
+  return out;
+}
+
 // One step in double; |w|^2, or -1 (q unchanged) where H is not positive definite.
 double newton_step(const std::array<double, 9>& a, std::array<double, 4>& q) {
-  const double w = q[0], x = q[1], y = q[2], z = q[3];
-  const double r0 = 1 - 2 * (y * y + z * z), r1 = 2 * (x * y - w * z), r2 = 2 * (x * z + w * y);
-  const double r3 = 2 * (x * y + w * z), r4 = 1 - 2 * (x * x + z * z), r5 = 2 * (y * z - w * x);
-  const double r6 = 2 * (x * z - w * y), r7 = 2 * (y * z + w * x), r8 = 1 - 2 * (x * x + y * y);
-  const double m0 = r0 * a[0] + r3 * a[3] + r6 * a[6], m1 = r0 * a[1] + r3 * a[4] + r6 * a[7],
-               m2 = r0 * a[2] + r3 * a[5] + r6 * a[8], m3 = r1 * a[0] + r4 * a[3] + r7 * a[6],
-               m4 = r1 * a[1] + r4 * a[4] + r7 * a[7], m5 = r1 * a[2] + r4 * a[5] + r7 * a[8],
-               m6 = r2 * a[0] + r5 * a[3] + r8 * a[6], m7 = r2 * a[1] + r5 * a[4] + r8 * a[7],
-               m8 = r2 * a[2] + r5 * a[5] + r8 * a[8];
-  const double g0 = m7 - m5, g1 = m2 - m6, g2 = m3 - m1;
-  const double tr = m0 + m4 + m8;
-  const double h00 = tr - m0, h11 = tr - m4, h22 = tr - m8;
-  const double h01 = -0.5 * (m1 + m3), h02 = -0.5 * (m2 + m6), h12 = -0.5 * (m5 + m7);
-  const double c00 = h11 * h22 - h12 * h12, c01 = h02 * h12 - h01 * h22,
-               c02 = h01 * h12 - h02 * h11, c11 = h00 * h22 - h02 * h02,
-               c12 = h01 * h02 - h00 * h12, c22 = h00 * h11 - h01 * h01;
-  const double det = h00 * c00 + h01 * c01 + h02 * c02;
-  if (!(h00 > 0 && c22 > 0 && det > 1e-12)) return -1;
-  const double half_inv = 0.5 / det;
-  const double hx = (c00 * g0 + c01 * g1 + c02 * g2) * half_inv;
-  const double hy = (c01 * g0 + c11 * g1 + c12 * g2) * half_inv;
-  const double hz = (c02 * g0 + c12 * g1 + c22 * g2) * half_inv;
-  const double nw = w - x * hx - y * hy - z * hz, nx = x + w * hx + y * hz - z * hy,
-               ny = y + w * hy + z * hx - x * hz, nz = z + w * hz + x * hy - y * hx;
-  const double inv = 1.0 / std::sqrt(nw * nw + nx * nx + ny * ny + nz * nz);
-  q = {nw * inv, nx * inv, ny * inv, nz * inv};
-  return 4 * (hx * hx + hy * hy + hz * hz);
+  const NewtonStep<double> s = newton_arith(a, q, 1e-12);
+  if (!s.ok) return -1;
+  q = s.q;
+  return s.step2;
 }
 
 }  // namespace
@@ -107,42 +127,14 @@ void polar_newton_steps(LbsBlock& block, int n, int steps) {
   for (int step = 0; step < steps; ++step) {
     // Branch-free, one matrix per iteration: the compiler vectorises across matrices.
     for (int j = 0; j < n; ++j) {
-      const float a0 = block.a[0][j], a1 = block.a[1][j], a2 = block.a[2][j], a3 = block.a[3][j],
-                  a4 = block.a[4][j], a5 = block.a[5][j], a6 = block.a[6][j], a7 = block.a[7][j],
-                  a8 = block.a[8][j];
-      const float w = block.q[0][j], x = block.q[1][j], y = block.q[2][j], z = block.q[3][j];
-      const float r0 = 1 - 2 * (y * y + z * z), r1 = 2 * (x * y - w * z), r2 = 2 * (x * z + w * y),
-                  r3 = 2 * (x * y + w * z), r4 = 1 - 2 * (x * x + z * z), r5 = 2 * (y * z - w * x),
-                  r6 = 2 * (x * z - w * y), r7 = 2 * (y * z + w * x), r8 = 1 - 2 * (x * x + y * y);
-      const float m0 = r0 * a0 + r3 * a3 + r6 * a6, m1 = r0 * a1 + r3 * a4 + r6 * a7,
-                  m2 = r0 * a2 + r3 * a5 + r6 * a8, m3 = r1 * a0 + r4 * a3 + r7 * a6,
-                  m4 = r1 * a1 + r4 * a4 + r7 * a7, m5 = r1 * a2 + r4 * a5 + r7 * a8,
-                  m6 = r2 * a0 + r5 * a3 + r8 * a6, m7 = r2 * a1 + r5 * a4 + r8 * a7,
-                  m8 = r2 * a2 + r5 * a5 + r8 * a8;
-      const float g0 = m7 - m5, g1 = m2 - m6, g2 = m3 - m1;
-      const float tr = m0 + m4 + m8;
-      const float h00 = tr - m0, h11 = tr - m4, h22 = tr - m8;
-      const float h01 = -0.5f * (m1 + m3), h02 = -0.5f * (m2 + m6), h12 = -0.5f * (m5 + m7);
-      const float c00 = h11 * h22 - h12 * h12, c01 = h02 * h12 - h01 * h22,
-                  c02 = h01 * h12 - h02 * h11, c11 = h00 * h22 - h02 * h02,
-                  c12 = h01 * h02 - h00 * h12, c22 = h00 * h11 - h01 * h01;
-      const float det = h00 * c00 + h01 * c01 + h02 * c02;
-      const int ok =
-          static_cast<int>(h00 > 0) & static_cast<int>(c22 > 0) & static_cast<int>(det > kMinDetF);
-      const float half_inv = ok ? 0.5f / det : 0.0f;  // a refused step leaves q as it was
-      const float hx = (c00 * g0 + c01 * g1 + c02 * g2) * half_inv;
-      const float hy = (c01 * g0 + c11 * g1 + c12 * g2) * half_inv;
-      const float hz = (c02 * g0 + c12 * g1 + c22 * g2) * half_inv;
-      const float nw = w - x * hx - y * hy - z * hz, nx = x + w * hx + y * hz - z * hy,
-                  ny = y + w * hy + z * hx - x * hz, nz = z + w * hz + x * hy - y * hx;
-      const float inv = 1.0f / std::sqrt(nw * nw + nx * nx + ny * ny + nz * nz);
-      block.q[0][j] = nw * inv;
-      block.q[1][j] = nx * inv;
-      block.q[2][j] = ny * inv;
-      block.q[3][j] = nz * inv;
-      step2[j] = 4 * (hx * hx + hy * hy + hz * hz);
-      det_h[j] = det;
-      refused[j] |= 1 - ok;
+      std::array<float, 9> a;
+      for (std::size_t k = 0; k < 9; ++k) a[k] = block.a[k][static_cast<std::size_t>(j)];
+      const std::array<float, 4> q = {block.q[0][j], block.q[1][j], block.q[2][j], block.q[3][j]};
+      const NewtonStep<float> s = newton_arith(a, q, kMinDetF);  // refused: q as it was
+      for (std::size_t k = 0; k < 4; ++k) block.q[k][static_cast<std::size_t>(j)] = s.q[k];
+      step2[j] = s.step2;
+      det_h[j] = s.det;
+      refused[j] |= static_cast<int>(!s.ok);
     }
   }
   for (int j = 0; j < n; ++j)
