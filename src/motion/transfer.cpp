@@ -50,12 +50,23 @@ Result<Eigen::Matrix3d> source_to_rig(const std::array<std::optional<Eigen::Vect
   return to_rig;
 }
 
-ObservedJoints observed(const Eigen::Matrix3d& to_rig,
-                        const std::array<std::optional<Eigen::Vector3d>, 33>& lm) {
+// Appends one frame of landmarks (source frame) at time t in rig axes, fixing the axes from the
+// first frame appended (source_to_rig).
+Status append_frame(SourceFrames& s, std::optional<Eigen::Matrix3d>& to_rig,
+                    const std::array<std::optional<Eigen::Vector3d>, 33>& rest_lm,
+                    const std::array<std::optional<Eigen::Vector3d>, 33>& lm, double t) {
+  if (!to_rig) {
+    Result<Eigen::Matrix3d> r = source_to_rig(rest_lm, lm, s.source);
+    if (!r) return r.status();
+    to_rig = *r;
+  }
   ObservedJoints o;
   for (std::size_t j = 0; j < 33; ++j)
-    if (lm[j]) o[j] = to_rig * *lm[j];
-  return o;
+    if (lm[j]) o[j] = *to_rig * *lm[j];
+  s.frames.push_back(o);
+  s.t_s.push_back(t);
+  s.filled.push_back(false);
+  return Status::ok();
 }
 
 }  // namespace
@@ -79,15 +90,8 @@ Result<SourceFrames> frames_from_bvh(const BvhClip& clip, const BvhMapping& mapp
     if (t < start_s) continue;
     if (t >= end_s) break;
     if (in_range++ % every != 0) continue;
-    const std::array<std::optional<Eigen::Vector3d>, 33> lm = bvh_landmarks(clip, mapping, f);
-    if (!to_rig) {
-      Result<Eigen::Matrix3d> r = source_to_rig(rest_lm, lm, clip.source_name);
-      if (!r) return r.status();
-      to_rig = *r;
-    }
-    s.frames.push_back(observed(*to_rig, lm));
-    s.t_s.push_back(t);
-    s.filled.push_back(false);
+    if (Status st = append_frame(s, to_rig, rest_lm, bvh_landmarks(clip, mapping, f), t); !st)
+      return st;
   }
   if (s.frames.empty())
     return format_error(clip.source_name + ": no frame in the requested time range");
@@ -129,14 +133,7 @@ Result<SourceFrames> frames_from_gltf(const GltfClip& clip, int animation,
   std::optional<Eigen::Matrix3d> to_rig;
   for (const double t : times) {
     const auto lm = gltf_landmarks(clip, mapping, gltf_world_transforms(clip, animation, t));
-    if (!to_rig) {
-      Result<Eigen::Matrix3d> r = source_to_rig(rest_lm, lm, clip.source_name);
-      if (!r) return r.status();
-      to_rig = *r;
-    }
-    s.frames.push_back(observed(*to_rig, lm));
-    s.t_s.push_back(t);
-    s.filled.push_back(false);
+    if (Status st = append_frame(s, to_rig, rest_lm, lm, t); !st) return st;
   }
   return s;
 }
