@@ -1,9 +1,9 @@
-// splatrig bind AVATAR SKELETON -o RIG_DIR [--bones tree|mediapipe] [--no-align]
+// splatrig bind AVATAR SKELETON -o RIG_DIR [--bones tree|humanoid|mediapipe] [--no-align]
 //   [--max-distance M] [--seg-size PX] [--json] [--threads N]
 #include <cmath>
-#include <optional>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "commands.h"
@@ -146,8 +146,9 @@ int run_bind(const BindArgs& a) {
   for (auto& v : *views) images->push_back(std::move(v));
   if (Status s = write_rig_dir_all_or_nothing(r, a.output, *images); !s) return report(s);
   if (a.json)
-    std::printf("%s\n",
-                report_json(r, a.output, a.no_align ? nullptr : &alignment, contact).dump(2).c_str());
+    std::printf(
+        "%s\n",
+        report_json(r, a.output, a.no_align ? nullptr : &alignment, contact).dump(2).c_str());
   else
     print_report(r, a.no_align ? nullptr : &alignment, contact);
   std::fprintf(stderr,
@@ -180,8 +181,9 @@ void add_bind_command(CLI::App& app, Action& run) {
                   "non-empty directory is refused). All or nothing.")
       ->required();
   sub->add_option("--bones", args->bones,
-                  "Bone set: tree (34 joint-tree edges with a spine, default) or mediapipe (its "
-                  "35 connections)")
+                  "Bone set: tree (34 bones, a one-bone torso, default), humanoid (30 bones: a "
+                  "spine chain pelvis-spine-chest-upper_chest-neck, neck-head, clavicles) or "
+                  "mediapipe (its 35 connections)")
       ->capture_default_str();
   add_binding_options(sub, args->binding, args->attach);
   sub->add_flag("--no-align", args->no_align,

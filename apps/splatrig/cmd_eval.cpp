@@ -27,6 +27,7 @@ struct EvalArgs {
   std::vector<std::string> skinning;  // GT avatar folders
   std::string pictures;               // folder for the GT | hard | LBS | DQS pictures
   std::string binding = "contact";    // contact | nearest
+  std::string bones = rig::bone_set_name(rig::kDefaultBoneSet);
   std::size_t prop_from = static_cast<std::size_t>(-1);
   int threads = 0;
 };
@@ -73,10 +74,11 @@ void print_table(const autorig::RigEvaluation& e, const EvalArgs& a, const Displ
 }
 
 void print_skinning(const eval::SkinningEvaluation& e) {
-  std::printf("%s: %zu Gaussians (%zu unbound, %zu in contact, %zu moved by contact-aware "
-              "binding); weight distance to GT: hard %.3f, smooth %.3f\n",
-              e.avatar.c_str(), e.gaussians, e.unbound, e.contact, e.changed,
-              e.weight_distance_hard, e.weight_distance_smooth);
+  std::printf(
+      "%s: %zu Gaussians (%zu unbound, %zu in contact, %zu moved by contact-aware "
+      "binding); weight distance to GT: hard %.3f, smooth %.3f\n",
+      e.avatar.c_str(), e.gaussians, e.unbound, e.contact, e.changed, e.weight_distance_hard,
+      e.weight_distance_smooth);
   std::printf("  %-2s %-28s %7s | %-23s | %-23s | %-20s | %-15s | %-21s\n", "k", "pose", "near",
               "mean cm  hard/lbs/dqs", "near cm  hard/lbs/dqs", "gap %  hard/lbs/dqs",
               "contact dqs cm/%", "true w: mean/near/gap");
@@ -92,9 +94,10 @@ void print_skinning(const eval::SkinningEvaluation& e) {
         100 * m[2].contact_mean_m, 100 * m[2].contact_gap_share, 100 * t.mean_m,
         100 * t.near_mean_m, 100 * t.gap_fraction);
   }
-  std::printf("  (contact: Gaussians within 3 cm of a rival body region in the rest pose, their "
-              "mean error and their share of the open pixels; true w: the GT weights moved onto "
-              "our rig, LBS: the floor our joints allow)\n");
+  std::printf(
+      "  (contact: Gaussians within 3 cm of a rival body region in the rest pose, their "
+      "mean error and their share of the open pixels; true w: the GT weights moved onto "
+      "our rig, LBS: the floor our joints allow)\n");
 }
 
 int run_skinning_eval(const EvalArgs& a) {
@@ -106,6 +109,9 @@ int run_skinning_eval(const EvalArgs& a) {
   Result<bool> contact_aware = parse_binding_option(a.binding);
   if (!contact_aware) return report(contact_aware.status());
   o.contact_aware = *contact_aware;
+  Result<rig::BoneSet> set = rig::parse_bone_set(a.bones);
+  if (!set) return report(set.status());
+  o.bone_set = *set;
   o.prop_first = a.prop_from;
   o.pictures = !a.pictures.empty();
   if (o.pictures) {
@@ -191,12 +197,13 @@ void add_eval_command(CLI::App& app, Action& run) {
       "otherwise.\n\n"
       "With --skinning GT_AVATAR_DIR... (the shared avatars' folders: avatar.ply, gt.json, "
       "weights.bin, posed_<k>.json): skinning accuracy. The avatar is bound to its true skeleton "
-      "(tree bones, smooth weights, as bind does), posed with each GT pose's joint rotations by "
+      "(the default bone set unless --bones, smooth weights, as bind does), posed with each GT "
+      "pose's joint rotations by "
       "hard binding, LBS and DQS, and compared with the GT posed Gaussians (the mesh's own LBS "
       "with the true weights): mean position error, the same within 10 cm of a bent joint, the "
       "fraction of GT-covered pixels (front + side renders) left uncovered, and the distance of "
       "our weights to the true ones (half L1 per Gaussian, 0 = equal, 1 = disjoint). The last "
-      "columns pose the true weights themselves on our rig (LBS): the error our 35 joints leave "
+      "columns pose the true weights themselves on our rig (LBS): the error our joints leave "
       "even with perfect weights.");
   sub->add_option("RIG_DIR", args->rig, "Rig directory (written by bind)");
   sub->add_option("--gt", args->gt,
@@ -205,6 +212,10 @@ void add_eval_command(CLI::App& app, Action& run) {
   sub->add_option("--binding", args->binding,
                   "With --skinning: contact (contact-aware binding, as bind and rig make it) or "
                   "nearest (nearest bone only, for comparison)")
+      ->capture_default_str();
+  sub->add_option("--bones", args->bones,
+                  "With --skinning: the bone set to bind to: tree, humanoid (with a spine chain "
+                  "and clavicles) or mediapipe")
       ->capture_default_str();
   sub->add_option("--prop-from", args->prop_from,
                   "With --skinning: the Gaussians from this index on are a prop held in a hand "

@@ -112,7 +112,7 @@ void add_pose_command(CLI::App& app, Action& run) {
       "24:x:-75 --rotate 26:x:45 kicks the right leg forward and bends its knee.");
   sub->add_option("RIG_DIR", args->rig, "Rig directory written by `bind`")->required();
   sub->add_option("--rotate", args->rotate,
-                  "JOINT:AXIS:DEG, repeatable, applied in order after --commands. JOINT: id 0..34 "
+                  "JOINT:AXIS:DEG, repeatable, applied in order after --commands. JOINT: id 0..40 "
                   "(33 pelvis, 34 neck) or name (right_hip, or the standard rightUpperLeg, "
                   "mixamorig:RightUpLeg: listed below); AXIS: x, y, z or ax,ay,az")
       ->allow_extra_args(false);

@@ -1,12 +1,13 @@
 // splatrig rig AVATAR -o RIG_DIR [--method multiview|paper] [--views K] [--model lite|full|heavy]
 //   [--up AXIS] [--front AXIS] [--pitch DEG] [--depth-factor F] [--no-center] [--bones SET]
 //   [--view-size PX] [--model-dir DIR] [--threads N] [--json]
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
-#include <unistd.h>
 
 #include "commands.h"
 #include "exit_codes.h"
@@ -26,7 +27,7 @@ namespace fs = std::filesystem;
 
 struct RigArgs {
   std::string avatar, output, method = "multiview", model = "heavy", up, front, bones = "tree",
-                          model_dir, weights = "smooth", binding = "contact";
+                              model_dir, weights = "smooth", binding = "contact";
   std::vector<std::string> attach;
   int views = 8, view_size = 512, threads = 0;
   double pitch = 10, depth_factor = 0.1;
@@ -56,7 +57,8 @@ Status write_failed_report(const autorig::AutoRigResult& r, const std::string& d
                                  autorig::report_html(r, *images, source));
       !s)
     return s;
-  return write_text_file((fs::path(dir) / "rig_report.json").string(), autorig::report_json(r, source));
+  return write_text_file((fs::path(dir) / "rig_report.json").string(),
+                         autorig::report_json(r, source));
 }
 
 void print_summary(const autorig::AutoRigResult& r, const std::string& out) {
@@ -68,10 +70,12 @@ void print_summary(const autorig::AutoRigResult& r, const std::string& out) {
   int detected = 0;
   for (const auto& v : r.views) detected += v.pose.detected ? 1 : 0;
   std::printf("views: %zu rendered, %d with a person\n", r.views.size(), detected);
-  std::printf("time: axes %.1f ms, models %.1f ms, render %.1f ms, detection %.1f ms, triangulation %.2f ms, "
-              "centring %.1f ms, transform %.1f ms, binding %.1f ms, total %.1f ms\n",
-              t.axes_ms, t.load_models_ms, t.render_ms, t.detect_ms, t.triangulate_ms, t.center_ms, t.transform_ms,
-              t.bind_ms, t.total_ms);
+  std::printf(
+      "time: axes %.1f ms, models %.1f ms, render %.1f ms, detection %.1f ms, triangulation %.2f "
+      "ms, "
+      "centring %.1f ms, transform %.1f ms, binding %.1f ms, total %.1f ms\n",
+      t.axes_ms, t.load_models_ms, t.render_ms, t.detect_ms, t.triangulate_ms, t.center_ms,
+      t.transform_ms, t.bind_ms, t.total_ms);
   if (r.contact) std::printf("%s\n", contact_summary(*r.contact).c_str());
   std::printf("gaussians %zu, unbound %zu; wrote %s (report in %s/report/report.html)\n",
               r.rig.binding.size(), r.rig.binding.unbound_count(), out.c_str(), out.c_str());
@@ -145,9 +149,9 @@ int run_rig(const RigArgs& a) {
     return kExitNoPerson;
   }
 
-  if (Status s = add_attachments(r->rig, r->contact ? r->contact->props
-                                                  : std::vector<rig::Attachment>{},
-                                 std::move(*attachments));
+  if (Status s =
+          add_attachments(r->rig, r->contact ? r->contact->props : std::vector<rig::Attachment>{},
+                          std::move(*attachments));
       !s)
     return report(s);
   if (Status s = add_skin_weights(r->rig, a.weights, a.threads); !s) return report(s);
@@ -156,7 +160,8 @@ int run_rig(const RigArgs& a) {
   Result<std::vector<autorig::NamedImage>> weight_images = weight_pictures(r->rig, 512, a.threads);
   if (!weight_images) return report(weight_images.status());
   for (auto& w : *weight_images) images->push_back(std::move(w));
-  Result<std::vector<autorig::NamedImage>> views = binding_pictures(r->rig, "report/", 512, a.threads);
+  Result<std::vector<autorig::NamedImage>> views =
+      binding_pictures(r->rig, "report/", 512, a.threads);
   if (!views) return report(views.status());
   for (auto& v : *views) images->push_back(std::move(v));
   std::vector<std::pair<std::string, std::string>> texts = {
@@ -189,7 +194,8 @@ void add_rig_command(CLI::App& app, Action& run) {
       "triangulated from the K exact cameras, limb joints centred in the limb; paper: one "
       "frontal view + MediaPipe depth flattened + Procrustes on hands and feet), puts the "
       "avatar into the rig frame (+y up, +z facing, +x its left; the file's units, metres when "
-      "its height is a person's), binds every Gaussian to a bone (contact-aware: see --binding) and writes the rig "
+      "its height is a person's), binds every Gaussian to a bone (contact-aware: see --binding) "
+      "and writes the rig "
       "directory (avatar.ply, skeleton.json, binding.bin, rig.json with the file → rig "
       "transform, segmentation.png) plus report/: every view with its landmarks, the skeleton "
       "over front and side renders, the segmentation, report.html and rig_report.json. No "
@@ -202,8 +208,7 @@ void add_rig_command(CLI::App& app, Action& run) {
       ->required();
   sub->add_option("--method", args->method, "Skeleton method: multiview (default) or paper")
       ->capture_default_str();
-  sub->add_option("--views", args->views, "Views around the avatar (2..64)")
-      ->capture_default_str();
+  sub->add_option("--views", args->views, "Views around the avatar (2..64)")->capture_default_str();
   sub->add_option("--pitch", args->pitch, "Elevation of the views, degrees")->capture_default_str();
   sub->add_option("--model", args->model, "BlazePose landmark model: lite, full or heavy")
       ->capture_default_str();
@@ -222,7 +227,9 @@ void add_rig_command(CLI::App& app, Action& run) {
   sub->add_option("--weights", args->weights,
                   "Skin weights: smooth (default; weights.bin + weights_<joint>.png) or hard")
       ->capture_default_str();
-  sub->add_option("--bones", args->bones, "Bone set: tree (default) or mediapipe")
+  sub->add_option("--bones", args->bones,
+                  "Bone set: tree (default), humanoid (a spine chain, neck, head and clavicles) or "
+                  "mediapipe")
       ->capture_default_str();
   sub->add_option("--view-size", args->view_size, "Size of the square views, pixels")
       ->capture_default_str();

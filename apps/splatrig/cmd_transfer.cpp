@@ -112,6 +112,7 @@ int run_transfer(const TransferArgs& a) {
   if (!rig) return report(rig.status());
 
   motion::RetargetOptions ro;
+  ro.spine = rig::bone_set_has_spine(rig->binding.bone_set);
   if (a.smooth > 0) {
     ro.smoothing = motion::RotationSmoothing::kMovingAverage;
     ro.smoothing_radius = a.smooth;

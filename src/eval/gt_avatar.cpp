@@ -294,10 +294,36 @@ Status map_joints(const std::array<std::string, rig::kMediaPipeJointCount>& carr
                           rig::joint_name(j) + ")");
   a.model_joint_of[rig::kPelvis] =
       lowest_common_ancestor(a.model_joints, a.model_joint_of[23], a.model_joint_of[24]);
-  a.model_joint_of[rig::kNeck] =
+  const int branch =
       lowest_common_ancestor(a.model_joints, a.model_joint_of[11], a.model_joint_of[12]);
-  if (a.model_joint_of[rig::kPelvis] < 0 || a.model_joint_of[rig::kNeck] < 0)
+  a.model_joint_of[rig::kUpperChest] = branch;
+  if (a.model_joint_of[rig::kPelvis] < 0 || branch < 0)
     return format_error(a.folder + "/gt.json: the hips' or shoulders' joints share no ancestor");
+  // The model joints from `from` (exclusive) down to `to` (inclusive), top first; empty when `to`
+  // is not below `from`.
+  const auto path_down = [&](int from, int to) {
+    std::vector<int> path;
+    for (int q = to; q >= 0 && q != from; q = a.model_joints[static_cast<std::size_t>(q)].parent)
+      path.insert(path.begin(), q);
+    if (!path.empty() && a.model_joints[static_cast<std::size_t>(path.front())].parent != from)
+      path.clear();
+    return path;
+  };
+  // The spine chain: the model joints between the pelvis's and the shoulders' branch, taken from
+  // the top (the upper chest is the branch; chest and spine the two below it; lower ones, such as
+  // a hips joint under a root that carries the legs, follow the pelvis).
+  {
+    const std::vector<int> spine = path_down(a.model_joint_of[rig::kPelvis], branch);
+    const int n = static_cast<int>(spine.size());
+    if (n >= 2) a.model_joint_of[rig::kChest] = spine[static_cast<std::size_t>(n - 2)];
+    if (n >= 3) a.model_joint_of[rig::kSpine] = spine[static_cast<std::size_t>(n - 3)];
+  }
+  // The clavicles: the branch's child on the way to the upper arm, when it is not the arm itself.
+  for (int side = 0; side < 2; ++side) {
+    const std::vector<int> arm = path_down(branch, a.model_joint_of[11 + side]);
+    if (arm.size() >= 2)
+      a.model_joint_of[static_cast<std::size_t>(rig::kLeftClavicle + side)] = arm.front();
+  }
   // No face landmarks (CesiumMan): the head follows the highest "head" or "neck" model joint
   // below the shoulders' carrier, where the face points were placed (read_skeleton).
   if (a.model_joint_of[0] < 0) {
@@ -307,12 +333,20 @@ Status map_joints(const std::array<std::string, rig::kMediaPipeJointCount>& carr
       bool below_neck = false;
       for (int q = static_cast<int>(m); q >= 0;
            q = a.model_joints[static_cast<std::size_t>(q)].parent)
-        below_neck |= q == a.model_joint_of[rig::kNeck];
+        below_neck |= q == branch;
       if (below_neck && a.model_joints[m].rest_position.y() > best_y) {
         best_y = a.model_joints[m].rest_position.y();
         a.model_joint_of[0] = static_cast<int>(m);
       }
     }
+  }
+  // Neck and head: the model joints from the branch down to the face's carrier, the neck first
+  // (when there are two or more), the head second (when there are three, the last being the
+  // nose's own joint) or else the carrier itself.
+  if (a.model_joint_of[0] >= 0) {
+    const std::vector<int> up = path_down(branch, a.model_joint_of[0]);
+    if (up.size() >= 2) a.model_joint_of[rig::kNeck] = up[0];
+    a.model_joint_of[rig::kHeadJoint] = up.size() >= 3 ? up[1] : a.model_joint_of[0];
   }
   // Missing landmarks follow their parent in our tree (parents come before children in id order
   // only partly, so walk up explicitly).
@@ -323,9 +357,37 @@ Status map_joints(const std::array<std::string, rig::kMediaPipeJointCount>& carr
       p = tree.parent[static_cast<std::size_t>(p)];
     a.model_joint_of[static_cast<std::size_t>(j)] = a.model_joint_of[static_cast<std::size_t>(p)];
   }
+  // The humanoid joints that have a model joint of their own sit where it does.
+  for (int j = rig::kFirstPlacedJoint; j < rig::kRigJointCount; ++j) {
+    const int m = a.model_joint_of[static_cast<std::size_t>(j)];
+    const int p =
+        a.model_joint_of[static_cast<std::size_t>(tree.parent[static_cast<std::size_t>(j)])];
+    if (m != p)
+      a.skeleton.placed[static_cast<std::size_t>(j - rig::kFirstPlacedJoint)] =
+          a.model_joints[static_cast<std::size_t>(m)].rest_position;
+  }
   // Model joint -> rig joint: the first rig joint of this list mapped to it or to an ancestor.
-  static constexpr int kOrder[] = {rig::kPelvis, rig::kNeck, 11, 12, 13, 14, 15, 16,
-                                   23,           24,         25, 26, 27, 28, 0};
+  static constexpr int kOrder[] = {rig::kPelvis,
+                                   rig::kSpine,
+                                   rig::kChest,
+                                   rig::kUpperChest,
+                                   rig::kLeftClavicle,
+                                   rig::kRightClavicle,
+                                   rig::kNeck,
+                                   rig::kHeadJoint,
+                                   11,
+                                   12,
+                                   13,
+                                   14,
+                                   15,
+                                   16,
+                                   23,
+                                   24,
+                                   25,
+                                   26,
+                                   27,
+                                   28,
+                                   0};
   a.rig_joint_of_model.assign(a.model_joints.size(), rig::kPelvis);
   for (std::size_t m = 0; m < a.model_joints.size(); ++m) {
     for (int q = static_cast<int>(m); q >= 0;

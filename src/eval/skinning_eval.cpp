@@ -140,8 +140,8 @@ std::vector<rig::BodyRegion> gt_regions(const GtAvatar& avatar) {
 // Paints the cloud white on the flagged Gaussians and black elsewhere, view-independent.
 void paint_mask(GaussianCloud& cloud, const std::vector<std::uint8_t>& mask) {
   for (std::size_t i = 0; i < cloud.size(); ++i)
-    rig::paint_flat_colour(cloud, i, mask[i] ? std::array<float, 3>{1, 1, 1}
-                                             : std::array<float, 3>{0, 0, 0});
+    rig::paint_flat_colour(cloud, i,
+                           mask[i] ? std::array<float, 3>{1, 1, 1} : std::array<float, 3>{0, 0, 0});
   std::fill(cloud.sh_rest.begin(), cloud.sh_rest.end(), 0.0f);
 }
 
@@ -228,23 +228,12 @@ rig::Pose pose_from_gt(const GtAvatar& avatar, const GtPose& pose) {
   for (int j = 0; j < rig::kRigJointCount; ++j)
     world[static_cast<std::size_t>(j)] = rotation_of(pose.skinning[static_cast<std::size_t>(
         avatar.model_joint_of[static_cast<std::size_t>(j)])]);
-  // The spine bone pelvis -> neck stands for the model's whole spine chain: the pelvis also
-  // turns by the shortest arc that points it at the GT's posed neck.
   const auto rest = rig::rig_joint_positions(avatar.skeleton);
   const Eigen::Matrix4d& s_pelvis =
       pose.skinning[static_cast<std::size_t>(avatar.model_joint_of[rig::kPelvis])];
-  const Eigen::Matrix4d& s_neck =
-      pose.skinning[static_cast<std::size_t>(avatar.model_joint_of[rig::kNeck])];
   const auto apply = [](const Eigen::Matrix4d& m, const Eigen::Vector3d& x) -> Eigen::Vector3d {
     return m.topLeftCorner<3, 3>() * x + m.topRightCorner<3, 1>();
   };
-  const Eigen::Vector3d spine_rest = world[rig::kPelvis] * (rest[rig::kNeck] - rest[rig::kPelvis]);
-  const Eigen::Vector3d spine_gt =
-      apply(s_neck, rest[rig::kNeck]) - apply(s_pelvis, rest[rig::kPelvis]);
-  if (spine_rest.norm() > 1e-9 && spine_gt.norm() > 1e-9) {
-    const Eigen::Quaterniond arc = Eigen::Quaterniond::FromTwoVectors(spine_rest, spine_gt);
-    if (arc.vec().norm() > 1e-12) world[rig::kPelvis] = (arc * world[rig::kPelvis]).normalized();
-  }
   rig::Pose p;
   for (int j = 0; j < rig::kRigJointCount; ++j) {
     const int parent = tree.parent[static_cast<std::size_t>(j)];
@@ -279,8 +268,8 @@ double weight_distance(const GtAvatar& avatar, const rig::SkinWeights& ours) {
   return n ? sum / static_cast<double>(n) : 0;
 }
 
-rig::SkinWeights gt_weights_on_rig(const GtAvatar& avatar) {
-  const std::span<const rig::JointPair> bones = rig::bones_of(rig::kDefaultBoneSet);
+rig::SkinWeights gt_weights_on_rig(const GtAvatar& avatar, rig::BoneSet set) {
+  const std::span<const rig::JointPair> bones = rig::bones_of(set);
   const rig::JointTree& tree = rig::joint_tree();
   std::array<int, rig::kRigJointCount> bone_of{};
   bone_of.fill(-1);
@@ -295,7 +284,7 @@ rig::SkinWeights gt_weights_on_rig(const GtAvatar& avatar) {
       bone_of[static_cast<std::size_t>(j)] = bone_of[static_cast<std::size_t>(parent)];
   }
   rig::SkinWeights w;
-  w.bone_set = rig::kDefaultBoneSet;
+  w.bone_set = set;
   w.bone_count = static_cast<std::uint32_t>(bones.size());
   const std::size_t n = avatar.weights.size();
   w.bone.resize(n);
@@ -339,24 +328,29 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
   SkinningEvaluation out;
   out.avatar = avatar.folder;
   out.gaussians = avatar.cloud.size();
-  const auto rest = rig::rig_joint_positions(avatar.skeleton);
+  // The tree and mediapipe sets' neck is the shoulders' midpoint, the top of their one-bone
+  // torso, wherever the model's neck joint is.
+  rig::Skeleton skeleton = avatar.skeleton;
+  if (!rig::bone_set_has_spine(options.bone_set))
+    skeleton.placed[rig::kNeck - rig::kFirstPlacedJoint].reset();
+  const auto rest = rig::rig_joint_positions(skeleton);
   rig::ContactBindOptions bo = options.binding;
   bo.contact_aware = options.contact_aware;
   bo.thread_count = threads;
   Result<rig::ContactBinding> r =
-      rig::bind_contact_aware(avatar.cloud, avatar.skeleton, rig::kDefaultBoneSet, bo);
+      rig::bind_contact_aware(avatar.cloud, skeleton, options.bone_set, bo);
   if (!r) return r.status();
   const rig::ContactBinding bound = std::move(*r);
   const rig::Binding* hard = &bound.binding;
   out.unbound = hard->unbound_count();
   out.changed = bound.changed;
-  Result<rig::SkinWeights> smooth = rig::smooth_weights(avatar.cloud.pos, *hard, avatar.skeleton,
-                                                        options.weights, bound.ruled_out);
+  Result<rig::SkinWeights> smooth =
+      rig::smooth_weights(avatar.cloud.pos, *hard, skeleton, options.weights, bound.ruled_out);
   if (!smooth) return smooth.status();
   const rig::SkinWeights hard_weights = rig::SkinWeights::from_hard(*hard);
   out.weight_distance_hard = weight_distance(avatar, hard_weights);
   out.weight_distance_smooth = weight_distance(avatar, *smooth);
-  const rig::SkinWeights true_weights = gt_weights_on_rig(avatar);
+  const rig::SkinWeights true_weights = gt_weights_on_rig(avatar, options.bone_set);
   if (Status s = true_weights.validate(); !s) return s;
 
   const std::array<render::Camera, 2> cameras = gap_cameras(avatar.cloud, options.render_size);
@@ -392,7 +386,7 @@ Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,
     }
     const rig::Pose pose = pose_from_gt(avatar, gp);
     const rig::PosedSkeleton posed = rig::forward_kinematics(rest, pose);
-    const std::vector<rig::RigidTransform> xf = rig::bone_transforms(posed, rig::kDefaultBoneSet);
+    const std::vector<rig::RigidTransform> xf = rig::bone_transforms(posed, options.bone_set);
 
     // GT coverage masks per camera (kept for every mode), and how much of each covered pixel
     // the contact Gaussians make (a render of the GT painted white on them).

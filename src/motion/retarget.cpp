@@ -14,20 +14,24 @@ namespace {
 using Eigen::Matrix3d;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
+using rig::kChest;
+using rig::kHeadJoint;
 using rig::kNeck;
 using rig::kPelvis;
 using rig::kRigJointCount;
+using rig::kSpine;
+using rig::kUpperChest;
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
-// Observed positions of the 35 rig joints (pelvis, neck as midpoints when both ends are seen).
+// Observed positions of the 33 landmarks and the pelvis (the hips' midpoint when both are seen);
+// the other humanoid joints are not observed.
 using RigObserved = std::array<std::optional<Vector3d>, kRigJointCount>;
 
 RigObserved rig_observed(const ObservedJoints& observed) {
   RigObserved o;
   for (int j = 0; j < rig::kMediaPipeJointCount; ++j) o[j] = observed[j];
   if (observed[23] && observed[24]) o[kPelvis] = 0.5 * *observed[23] + 0.5 * *observed[24];
-  if (observed[11] && observed[12]) o[kNeck] = 0.5 * *observed[11] + 0.5 * *observed[12];
   return o;
 }
 
@@ -48,6 +52,24 @@ struct Vectors {
   std::optional<VectorPair> between(int a, int b) const {
     if (!seen[a] || !seen[b]) return std::nullopt;
     return checked({rest[b] - rest[a], *seen[b] - *seen[a]});
+  }
+  // The shoulders' midpoint at rest and as observed (nullopt unless both shoulders are seen).
+  std::optional<Vector3d> shoulders_rest() const { return 0.5 * (rest[11] + rest[12]); }
+  std::optional<Vector3d> shoulders_seen() const {
+    if (!seen[11] || !seen[12]) return std::nullopt;
+    return 0.5 * (*seen[11] + *seen[12]);
+  }
+  // The trunk's chord, pelvis -> shoulders' midpoint.
+  std::optional<VectorPair> chord() const {
+    const std::optional<Vector3d> s = shoulders_seen();
+    if (!s || !seen[kPelvis]) return std::nullopt;
+    return checked({*shoulders_rest() - rest[kPelvis], *s - *seen[kPelvis]});
+  }
+  // Shoulders' midpoint -> b.
+  std::optional<VectorPair> from_shoulders(int b) const {
+    const std::optional<Vector3d> s = shoulders_seen();
+    if (!s || !seen[b]) return std::nullopt;
+    return checked({rest[b] - *shoulders_rest(), *seen[b] - *s});
   }
   std::optional<VectorPair> checked(const VectorPair& v) const {
     if (!(v.rest.norm() > rest_eps) || !(v.seen.norm() > seen_eps)) return std::nullopt;
@@ -189,29 +211,64 @@ class FrameSolver {
 
   void solve_torso() {
     if (!o_.torso) return;
-    // Pelvis: hip line and spine.
+    // Pelvis: hip line and the trunk's chord.
     const std::optional<VectorPair> hips = v_.between(24, 23);
-    const std::optional<VectorPair> spine = v_.between(kPelvis, kNeck);
-    if (hips && spine) {
-      if (std::optional<Quaterniond> q = symmetric_rotation(*hips, *spine)) set(kPelvis, *q);
+    const std::optional<VectorPair> chord = v_.chord();
+    if (hips && chord) {
+      if (std::optional<Quaterniond> q = symmetric_rotation(*hips, *chord)) set(kPelvis, *q);
     }
     if (!set_[kPelvis]) {
       if (hips)
         set(kPelvis, Quaterniond::FromTwoVectors(hips->rest, hips->seen));
-      else if (spine)
-        set(kPelvis, Quaterniond::FromTwoVectors(spine->rest, spine->seen));
+      else if (chord)
+        set(kPelvis, Quaterniond::FromTwoVectors(chord->rest, chord->seen));
       else
         unaligned_.push_back(kPelvis);
     }
-    // Neck: shoulder line, rolled by the nose.
-    two_vector_or_arc(kNeck, v_.between(12, 11), v_.between(kNeck, 0));
+    // Upper chest: the shoulder line exactly, rolled by the chord.
+    const std::optional<VectorPair> shoulders = v_.between(12, 11);
+    two_vector_or_arc(kUpperChest, shoulders, chord);
+    if (set_[kUpperChest]) {
+      const Quaterniond pelvis = set_[kPelvis] ? world_[kPelvis] : Quaterniond::Identity();
+      if (o_.spine) {
+        // The turn from the hips' frame to the shoulders' spread evenly over the chain, then the
+        // chain turned about the pelvis so that the shoulders' midpoint lies on the observed
+        // chord.
+        const Quaterniond rel = (pelvis.conjugate() * world_[kUpperChest]).normalized();
+        const Quaterniond id = Quaterniond::Identity();
+        set(kSpine, pelvis * id.slerp(1.0 / 3.0, rel));
+        set(kChest, pelvis * id.slerp(2.0 / 3.0, rel));
+        if (chord) {
+          const auto& r = v_.rest;
+          const Vector3d posed = world_[kPelvis] * (r[kSpine] - r[kPelvis]) +
+                                 world_[kSpine] * (r[kChest] - r[kSpine]) +
+                                 world_[kChest] * (r[kUpperChest] - r[kChest]) +
+                                 world_[kUpperChest] * (*v_.shoulders_rest() - r[kUpperChest]);
+          const Quaterniond c = Quaterniond::FromTwoVectors(posed, chord->seen);
+          for (int j : {kPelvis, kSpine, kChest, kUpperChest})
+            if (set_[j]) set(j, c * world_[j]);
+        }
+      } else {
+        set(kSpine, pelvis);  // one rigid trunk: spine and chest stay straight
+        set(kChest, pelvis);
+      }
+    }
     // Head: ear line, rolled by the ears -> nose direction.
     std::optional<VectorPair> ears = v_.between(8, 7);
     std::optional<VectorPair> face;
     if (v_.seen[0] && v_.seen[7] && v_.seen[8])
       face = v_.checked({v_.rest[0] - 0.5 * (v_.rest[7] + v_.rest[8]),
                          *v_.seen[0] - 0.5 * (*v_.seen[7] + *v_.seen[8])});
-    two_vector_or_arc(0, ears, face);
+    // Neck: with a spine, half way from the upper chest to the head; without, the shoulder line
+    // rolled by the nose (the neck -> nose bone of the tree set points as observed).
+    if (o_.spine) {
+      two_vector_or_arc(kHeadJoint, ears, face);
+      if (set_[kUpperChest] && set_[kHeadJoint])
+        set(kNeck, world_[kUpperChest].slerp(0.5, world_[kHeadJoint]));
+    } else {
+      two_vector_or_arc(kNeck, shoulders, v_.from_shoulders(0));
+      two_vector_or_arc(kHeadJoint, ears, face);
+    }
   }
 
   // Primary exactly with the secondary's roll; the shortest arc after the parent without a usable

@@ -41,12 +41,12 @@ Result<int> parse_joint(std::string_view t, std::string_view spec) {
   if (ec == std::errc() && p == t.data() + t.size()) {
     if (id < 0 || id >= kRigJointCount)
       return usage_error("--attach " + quoted(spec) + ": joint " + std::string(t) +
-                         " is outside 0..34");
+                         " is outside 0..40");
     return id;
   }
   if (const std::optional<int> j = joint_from_name(t)) return *j;
   return usage_error("--attach " + quoted(spec) + ": unknown joint " + quoted(t) +
-                     " (an id 0..34 or a name such as right_wrist)");
+                     " (an id 0..40 or a name such as right_wrist)");
 }
 
 bool selects(const Attachment& a, const float* p) {

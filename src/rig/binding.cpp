@@ -14,9 +14,9 @@
 #endif
 
 #include "json_fields.h"
+#include "rig_file_header.h"
 #include "splatrig/core/parallel_for.h"
 #include "splatrig/io/file_bytes.h"
-#include "rig_file_header.h"
 
 namespace splatrig::rig {
 
@@ -166,7 +166,6 @@ void bind_range(const float* pos, const SegmentConstants* seg, int bone_count, f
     out[i] = bind_one(pos[i * 3], pos[i * 3 + 1], pos[i * 3 + 2], seg, bone_count, max_d2);
 }
 
-
 }  // namespace
 
 std::size_t Binding::unbound_count() const {
@@ -182,7 +181,8 @@ std::vector<std::size_t> Binding::counts_per_bone() const {
 
 Status Binding::validate() const {
   const std::size_t expected = bones_of(bone_set).size();
-  if (bone_set != BoneSet::kMediaPipe && bone_set != BoneSet::kTree)
+  if (bone_set != BoneSet::kMediaPipe && bone_set != BoneSet::kTree &&
+      bone_set != BoneSet::kHumanoid)
     return format_error("binding: unknown bone set " +
                         std::to_string(static_cast<std::uint32_t>(bone_set)));
   if (bone_count != expected)

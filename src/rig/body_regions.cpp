@@ -15,7 +15,7 @@ BodyRegion body_region_of_joint(int joint) {
   const JointTree& tree = joint_tree();
   for (int j = joint; j >= 0; j = tree.parent[static_cast<std::size_t>(j)]) {
     switch (j) {
-      case 0:
+      case kNeck:  // the neck, the head and the face
         return BodyRegion::kHead;
       case 11:
         return BodyRegion::kLeftArm;
@@ -33,8 +33,6 @@ BodyRegion body_region_of_joint(int joint) {
 }
 
 BodyRegion body_region_of_bone(const JointPair& bone) {
-  if ((bone.a == 0 && bone.b == kNeck) || (bone.a == kNeck && bone.b == 0))
-    return BodyRegion::kHead;
   return body_region_of_joint(bone_carrier(bone));
 }
 

@@ -37,7 +37,7 @@ Result<int> joint_from_text(std::string_view text) {
   std::optional<double> v = whole_number(text);
   if (v && *v >= 0 && *v < kRigJointCount && *v == std::floor(*v)) return static_cast<int>(*v);
   return usage_error("unknown joint \"" + std::string(text) +
-                     "\" (expected an id 0..34 or a name such as left_hip)");
+                     "\" (expected an id 0..40 or a name such as left_hip)");
 }
 
 std::string format_double(double v) {
@@ -62,7 +62,7 @@ nlohmann::ordered_json command_json(const RotationCommand& c) {
 
 Status validate_command(const RotationCommand& command) {
   if (command.joint < 0 || command.joint >= kRigJointCount)
-    return usage_error("command: joint " + std::to_string(command.joint) + " is not in 0..34");
+    return usage_error("command: joint " + std::to_string(command.joint) + " is not in 0..40");
   if (!command.axis.allFinite()) return usage_error("command: axis is not finite");
   if (command.axis.norm() == 0) return usage_error("command: axis is zero");
   if (!std::isfinite(command.angle_deg)) return usage_error("command: angle is not finite");
@@ -77,8 +77,8 @@ Result<RotationCommand> parse_command_string(std::string_view text) {
   };
   // Fields split from the right: a joint name may carry a "prefix:" (mixamorig:LeftArm).
   const auto c2 = text.rfind(':');
-  const auto c1 = c2 == std::string_view::npos || c2 == 0 ? std::string_view::npos
-                                                           : text.rfind(':', c2 - 1);
+  const auto c1 =
+      c2 == std::string_view::npos || c2 == 0 ? std::string_view::npos : text.rfind(':', c2 - 1);
   if (c1 == std::string_view::npos) return fail("needs exactly three ':'-separated fields");
   RotationCommand c;
   Result<int> joint = joint_from_text(text.substr(0, c1));

@@ -13,13 +13,15 @@ namespace splatrig::rig {
 namespace {
 
 constexpr std::array<const char*, kRigJointCount> kJointNames = {
-    "nose",        "left_eye_inner",  "left_eye",         "left_eye_outer", "right_eye_inner",
-    "right_eye",   "right_eye_outer", "left_ear",         "right_ear",      "mouth_left",
-    "mouth_right", "left_shoulder",   "right_shoulder",   "left_elbow",     "right_elbow",
-    "left_wrist",  "right_wrist",     "left_pinky",       "right_pinky",    "left_index",
-    "right_index", "left_thumb",      "right_thumb",      "left_hip",       "right_hip",
-    "left_knee",   "right_knee",      "left_ankle",       "right_ankle",    "left_heel",
-    "right_heel",  "left_foot_index", "right_foot_index", "pelvis",         "neck"};
+    "nose",          "left_eye_inner",  "left_eye",         "left_eye_outer", "right_eye_inner",
+    "right_eye",     "right_eye_outer", "left_ear",         "right_ear",      "mouth_left",
+    "mouth_right",   "left_shoulder",   "right_shoulder",   "left_elbow",     "right_elbow",
+    "left_wrist",    "right_wrist",     "left_pinky",       "right_pinky",    "left_index",
+    "right_index",   "left_thumb",      "right_thumb",      "left_hip",       "right_hip",
+    "left_knee",     "right_knee",      "left_ankle",       "right_ankle",    "left_heel",
+    "right_heel",    "left_foot_index", "right_foot_index", "pelvis",         "neck",
+    "spine",         "chest",           "upper_chest",      "head",           "left_clavicle",
+    "right_clavicle"};
 
 // Standard names of the joints a humanoid rig shares with ours: the VRM humanoid bone (VRM 1.0,
 // vrm-specification humanoid.md) and Mixamo's ("mixamorig:" dropped) of the bone that starts at
@@ -55,6 +57,12 @@ constexpr StandardNames kStandardNames[] = {
     {32, "rightToes", "RightToeBase"},
     {kPelvis, "hips", "Hips"},
     {kNeck, "neck", "Neck"},
+    {kSpine, "spine", "Spine"},
+    {kChest, "chest", "Spine1"},
+    {kUpperChest, "upperChest", "Spine2"},
+    {kHeadJoint, "head", "Head"},
+    {kLeftClavicle, "leftShoulder", "LeftShoulder"},
+    {kRightClavicle, "rightShoulder", "RightShoulder"},
 };
 
 bool equal_ignoring_case(std::string_view a, std::string_view b) {
@@ -76,13 +84,34 @@ constexpr std::array<JointPair, 35> kMediaPipeConnections = {{
     {25, 27}, {26, 28}, {27, 29}, {28, 30}, {29, 31}, {30, 32}, {27, 31}, {28, 32},
 }};
 
+// The tree set's bones, in the order binding.bin has always stored them (depth-first by child
+// joint in the 35-joint tree: pelvis -> neck, 23, 24; neck -> 0, 11, 12).
+constexpr std::array<JointPair, 34> kTreeBones = {{
+    {33, 34}, {0, 34},  {0, 1},   {0, 2},   {0, 3},   {0, 4},   {0, 5},   {0, 6},   {0, 7},
+    {0, 8},   {0, 9},   {0, 10},  {11, 34}, {11, 13}, {13, 15}, {15, 17}, {15, 19}, {15, 21},
+    {12, 34}, {12, 14}, {14, 16}, {16, 18}, {16, 20}, {16, 22}, {23, 33}, {23, 25}, {25, 27},
+    {27, 29}, {27, 31}, {24, 33}, {24, 26}, {26, 28}, {28, 30}, {28, 32},
+}};
+
 // Children of each joint, in the order the depth-first traversal visits them.
 std::vector<int> children_of(int joint) {
   switch (joint) {
     case kPelvis:
-      return {kNeck, 23, 24};
+      return {kSpine, 23, 24};
+    case kSpine:
+      return {kChest};
+    case kChest:
+      return {kUpperChest};
+    case kUpperChest:
+      return {kNeck, kLeftClavicle, kRightClavicle};
     case kNeck:
-      return {0, 11, 12};
+      return {kHeadJoint};
+    case kHeadJoint:
+      return {0};
+    case kLeftClavicle:
+      return {11};
+    case kRightClavicle:
+      return {12};
     case 0:
       return {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
     case 11:
@@ -118,7 +147,7 @@ JointTree build_tree() {
   JointTree t;
   t.parent.fill(-1);
   int next = 0;
-  // Recursive depth-first numbering; the tree is 6 levels deep.
+  // Recursive depth-first numbering; the tree is 9 levels deep.
   auto visit = [&](auto&& self, int joint, int depth) -> void {
     t.order[next] = joint;
     t.position_in_order[joint] = next;
@@ -135,11 +164,13 @@ JointTree build_tree() {
   return t;
 }
 
-std::vector<JointPair> build_tree_bones() {
+// The joint tree's edges in depth-first order of their child, without the face points 1..10.
+std::vector<JointPair> build_humanoid_bones() {
   const JointTree& t = joint_tree();
   std::vector<JointPair> bones;
   for (int k = 1; k < kRigJointCount; ++k) {
     const int child = t.order[k];
+    if (child >= 1 && child <= 10) continue;
     const int parent = t.parent[child];
     bones.push_back({std::min(parent, child), std::max(parent, child)});
   }
@@ -208,6 +239,8 @@ const char* bone_set_name(BoneSet set) {
       return "mediapipe";
     case BoneSet::kTree:
       return "tree";
+    case BoneSet::kHumanoid:
+      return "humanoid";
   }
   return "unknown";
 }
@@ -215,14 +248,26 @@ const char* bone_set_name(BoneSet set) {
 Result<BoneSet> parse_bone_set(std::string_view name) {
   if (name == "mediapipe") return BoneSet::kMediaPipe;
   if (name == "tree") return BoneSet::kTree;
+  if (name == "humanoid") return BoneSet::kHumanoid;
   return usage_error("unknown bone set \"" + std::string(name) +
-                     "\" (expected \"tree\" or \"mediapipe\")");
+                     "\" (expected \"tree\", \"humanoid\" or \"mediapipe\")");
 }
 
 std::span<const JointPair> bones_of(BoneSet set) {
-  static const std::vector<JointPair> tree_bones = build_tree_bones();
-  if (set == BoneSet::kMediaPipe) return kMediaPipeConnections;
-  return tree_bones;
+  static const std::vector<JointPair> humanoid_bones = build_humanoid_bones();
+  switch (set) {
+    case BoneSet::kMediaPipe:
+      return kMediaPipeConnections;
+    case BoneSet::kHumanoid:
+      return humanoid_bones;
+    case BoneSet::kTree:
+      break;
+  }
+  return kTreeBones;
+}
+
+bool bone_set_has_spine(BoneSet set) {
+  return set == BoneSet::kHumanoid;
 }
 
 int bone_carrier(const JointPair& bone) {
@@ -242,6 +287,12 @@ Status Skeleton::validate() const {
       return format_error(std::string("joint ") + std::to_string(j) + " (" + kJointNames[j] +
                           "): position is not finite");
   }
+  for (int j = kFirstPlacedJoint; j < kRigJointCount; ++j) {
+    const std::optional<Eigen::Vector3d>& p = placed[j - kFirstPlacedJoint];
+    if (p && !p->allFinite())
+      return format_error(std::string("joint ") + std::to_string(j) + " (" + kJointNames[j] +
+                          "): placed position is not finite");
+  }
   for (std::size_t i = 0; i < connections.size(); ++i) {
     const JointPair& c = connections[i];
     if (c.a < 0 || c.a >= kMediaPipeJointCount || c.b < 0 || c.b >= kMediaPipeJointCount)
@@ -252,11 +303,43 @@ Status Skeleton::validate() const {
   return {};
 }
 
+Eigen::Vector3d default_joint_position(const Skeleton& skeleton, int joint) {
+  const auto& s = skeleton.position;
+  const Eigen::Vector3d pelvis = 0.5 * s[23] + 0.5 * s[24];
+  const Eigen::Vector3d shoulders = 0.5 * s[11] + 0.5 * s[12];
+  const auto along_spine = [&](double f) { return (1.0 - f) * pelvis + f * shoulders; };
+  switch (joint) {
+    case kPelvis:
+      return pelvis;
+    case kNeck:
+      return shoulders;
+    case kSpine:
+      return along_spine(0.2);
+    case kChest:
+      return along_spine(0.5);
+    case kUpperChest:
+      return along_spine(0.8);
+    case kHeadJoint:
+      return 0.75 * (0.5 * s[7] + 0.5 * s[8]) + 0.25 * s[0];
+    case kLeftClavicle:
+      return 0.75 * shoulders + 0.25 * s[11];
+    case kRightClavicle:
+      return 0.75 * shoulders + 0.25 * s[12];
+    default:
+      break;
+  }
+  assert(joint >= 0 && joint < kMediaPipeJointCount);
+  return s[static_cast<std::size_t>(joint)];
+}
+
 std::array<Eigen::Vector3d, kRigJointCount> rig_joint_positions(const Skeleton& skeleton) {
   std::array<Eigen::Vector3d, kRigJointCount> p;
   for (int j = 0; j < kMediaPipeJointCount; ++j) p[j] = skeleton.position[j];
   p[kPelvis] = 0.5 * skeleton.position[23] + 0.5 * skeleton.position[24];
-  p[kNeck] = 0.5 * skeleton.position[11] + 0.5 * skeleton.position[12];
+  for (int j = kFirstPlacedJoint; j < kRigJointCount; ++j) {
+    const std::optional<Eigen::Vector3d>& placed = skeleton.placed[j - kFirstPlacedJoint];
+    p[j] = placed ? *placed : default_joint_position(skeleton, j);
+  }
   return p;
 }
 
@@ -269,16 +352,17 @@ using detail::Json;
 
 constexpr const char* kSkeletonFormat = "splatrig.skeleton/1";
 
-// One joint entry (array element or object member) into the skeleton.
+// One joint entry (array element or object member) into the skeleton: 0..32, or a placed
+// humanoid joint 34..40.
 Status read_joint(const Json& entry, const std::string& path, std::optional<int> keyed_id,
-                  Skeleton& s, std::array<bool, kMediaPipeJointCount>& seen) {
+                  Skeleton& s, std::array<bool, kRigJointCount>& seen) {
   if (!entry.is_object()) return field_error(path, "must be an object");
+  constexpr int kMaxId = kRigJointCount - 1;
   int id = -1;
   if (keyed_id) {
     id = *keyed_id;
     if (const auto it = entry.find("id"); it != entry.end()) {
-      Result<int> inner =
-          detail::joint_ref(*it, detail::child_path(path, "id"), kMediaPipeJointCount - 1);
+      Result<int> inner = detail::joint_ref(*it, detail::child_path(path, "id"), kMaxId);
       if (!inner) return inner.status();
       if (*inner != id) return field_error(detail::child_path(path, "id"), "contradicts the key");
     }
@@ -288,17 +372,17 @@ Status read_joint(const Json& entry, const std::string& path, std::optional<int>
       // The name alone identifies the joint.
       Result<const Json*> n = detail::member(entry, path, "name");
       if (!n) return v.status();
-      Result<int> by_name =
-          detail::joint_ref(**n, detail::child_path(path, "name"), kMediaPipeJointCount - 1);
+      Result<int> by_name = detail::joint_ref(**n, detail::child_path(path, "name"), kMaxId);
       if (!by_name) return by_name.status();
       id = *by_name;
     } else {
-      Result<int> r =
-          detail::joint_ref(**v, detail::child_path(path, "id"), kMediaPipeJointCount - 1);
+      Result<int> r = detail::joint_ref(**v, detail::child_path(path, "id"), kMaxId);
       if (!r) return r.status();
       id = *r;
     }
   }
+  if (id == kPelvis)
+    return field_error(path, "the pelvis (33) is the hips' midpoint and cannot be placed");
   if (const auto it = entry.find("name"); it != entry.end()) {
     if (!it->is_string() || it->get<std::string>() != kJointNames[id])
       return field_error(
@@ -311,7 +395,10 @@ Status read_joint(const Json& entry, const std::string& path, std::optional<int>
   if (!pos) return pos.status();
   Result<Eigen::Vector3d> p = detail::vector3(**pos, detail::child_path(path, "position"));
   if (!p) return p.status();
-  s.position[id] = *p;
+  if (id < kMediaPipeJointCount)
+    s.position[id] = *p;
+  else
+    s.placed[id - kFirstPlacedJoint] = *p;
   return {};
 }
 
@@ -319,7 +406,7 @@ Result<Skeleton> parse_document(const Json& root) {
   if (!root.is_object()) return format_error("not a skeleton (expected a JSON object)");
   if (Status st = detail::check_format(root, kSkeletonFormat, false); !st) return st;
   Skeleton s = Skeleton::with_mediapipe_connections();
-  std::array<bool, kMediaPipeJointCount> seen{};
+  std::array<bool, kRigJointCount> seen{};
   Result<const Json*> joints = detail::member(root, "", "joints");
   if (!joints) return joints.status();
   const Json& js = **joints;
@@ -331,12 +418,12 @@ Result<Skeleton> parse_document(const Json& root) {
   } else if (js.is_object()) {
     for (auto it = js.begin(); it != js.end(); ++it) {
       const std::string path = "joints." + it.key();
-      Result<int> id = detail::joint_ref(Json(it.key()), path, kMediaPipeJointCount - 1);
+      Result<int> id = detail::joint_ref(Json(it.key()), path, kRigJointCount - 1);
       if (!id) {  // a numeric key ("11")
         char* end = nullptr;
         const long v = std::strtol(it.key().c_str(), &end, 10);
-        if (it.key().empty() || *end != '\0' || v < 0 || v >= kMediaPipeJointCount)
-          return field_error(path, "key must be a joint id 0..32 or a joint name");
+        if (it.key().empty() || *end != '\0' || v < 0 || v >= kRigJointCount)
+          return field_error(path, "key must be a joint id 0..40 or a joint name");
         id = static_cast<int>(v);
       }
       if (Status st = read_joint(it.value(), path, *id, s, seen); !st) return st;
@@ -417,6 +504,18 @@ std::string skeleton_to_json(const Skeleton& skeleton) {
     if (const char* vrm = vrm_bone_name(id)) e["vrm"] = vrm;
     if (const char* mixamo = mixamo_bone_name(id)) e["mixamo"] = std::string("mixamorig:") + mixamo;
     e["position"] = {p.x(), p.y(), p.z()};
+    joints.push_back(e);
+  }
+  for (int id = kFirstPlacedJoint; id < kRigJointCount; ++id) {
+    const std::optional<Eigen::Vector3d>& p = skeleton.placed[id - kFirstPlacedJoint];
+    if (!p) continue;
+    nlohmann::ordered_json e;
+    e["id"] = id;
+    e["name"] = kJointNames[id];
+    if (const char* vrm = vrm_bone_name(id)) e["vrm"] = vrm;
+    if (const char* mixamo = mixamo_bone_name(id)) e["mixamo"] = std::string("mixamorig:") + mixamo;
+    e["position"] = {p->x(), p->y(), p->z()};
+    e["placed"] = true;
     joints.push_back(e);
   }
   j["joints"] = joints;

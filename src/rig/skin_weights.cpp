@@ -55,12 +55,12 @@ struct EndGroups {
 };
 
 struct Model {
-  std::vector<Segment> segment;              // [bone_count]
-  std::vector<std::array<BoneEnd, 2>> end;   // [bone_count][2]: 0 = joint a, 1 = joint b
+  std::vector<Segment> segment;             // [bone_count]
+  std::vector<std::array<BoneEnd, 2>> end;  // [bone_count][2]: 0 = joint a, 1 = joint b
   std::vector<std::array<EndGroups, 2>> groups;
-  std::vector<float> thickness;              // [bone_count]
-  std::vector<float> length;                 // [bone_count]
-  std::vector<std::uint8_t> region_bit;        // [bone_count] region_bit(body_region_of_bone)
+  std::vector<float> thickness;          // [bone_count]
+  std::vector<float> length;             // [bone_count]
+  std::vector<std::uint8_t> region_bit;  // [bone_count] region_bit(body_region_of_bone)
   float blend_factor = 1.0f;
 };
 
@@ -103,8 +103,8 @@ Model build_model(const Skeleton& skeleton, BoneSet set) {
     m.length[k] = len;
     for (int e = 0; e < 2; ++e) {
       const Eigen::Vector3f j = e == 0 ? a : b;
-      const Eigen::Vector3f u = len > 0.0f ? Eigen::Vector3f((e == 0 ? b - a : a - b) / len)
-                                           : Eigen::Vector3f::Zero();
+      const Eigen::Vector3f u =
+          len > 0.0f ? Eigen::Vector3f((e == 0 ? b - a : a - b) / len) : Eigen::Vector3f::Zero();
       m.end[k][e] = {j.x(), j.y(), j.z(), u.x(), u.y(), u.z()};
     }
     carrier[k] = bone_carrier(bones[k]);
@@ -282,26 +282,26 @@ Result<SkinWeights> smooth_weights(std::span<const float> pos, const Binding& ha
   w.bone_count = hard.bone_count;
   w.bone.resize(hard.size());
   w.weight.resize(hard.size());
-  splatrig::detail::parallel_for(
-      hard.size(), options.thread_count, kMinGaussiansPerThread,
-      [&](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i) {
-          const std::uint16_t b = hard.bone[i];
-          if (b == kUnbound) {
-            w.bone[i] = {kUnbound, kUnbound, kUnbound, kUnbound};
-            w.weight[i] = {0.0f, 0.0f, 0.0f, 0.0f};
-            continue;
-          }
-          const std::uint8_t ruled = ruled_out.empty() ? std::uint8_t{0} : ruled_out[i];
-          if (ruled & kRigidBit) {  // attached: the bound bone alone
-            w.bone[i] = {b, b, b, b};
-            w.weight[i] = {1.0f, 0.0f, 0.0f, 0.0f};
-            continue;
-          }
-          weigh_one(m, b, pos[i * 3], pos[i * 3 + 1], pos[i * 3 + 2], ruled, w.bone[i],
-                    w.weight[i]);
-        }
-      });
+  splatrig::detail::parallel_for(hard.size(), options.thread_count, kMinGaussiansPerThread,
+                                 [&](std::size_t begin, std::size_t end) {
+                                   for (std::size_t i = begin; i < end; ++i) {
+                                     const std::uint16_t b = hard.bone[i];
+                                     if (b == kUnbound) {
+                                       w.bone[i] = {kUnbound, kUnbound, kUnbound, kUnbound};
+                                       w.weight[i] = {0.0f, 0.0f, 0.0f, 0.0f};
+                                       continue;
+                                     }
+                                     const std::uint8_t ruled =
+                                         ruled_out.empty() ? std::uint8_t{0} : ruled_out[i];
+                                     if (ruled & kRigidBit) {  // attached: the bound bone alone
+                                       w.bone[i] = {b, b, b, b};
+                                       w.weight[i] = {1.0f, 0.0f, 0.0f, 0.0f};
+                                       continue;
+                                     }
+                                     weigh_one(m, b, pos[i * 3], pos[i * 3 + 1], pos[i * 3 + 2],
+                                               ruled, w.bone[i], w.weight[i]);
+                                   }
+                                 });
   return w;
 }
 
@@ -317,7 +317,7 @@ Status paint_weight(GaussianCloud& cloud, const SkinWeights& weights, int joint)
     return usage_error("weight picture: the weights have " + std::to_string(weights.size()) +
                        " Gaussians, the cloud " + std::to_string(cloud.size()));
   if (joint < 0 || joint >= kRigJointCount)
-    return usage_error("weight picture: joint " + std::to_string(joint) + " is outside 0..34");
+    return usage_error("weight picture: joint " + std::to_string(joint) + " is outside 0..40");
   const std::span<const JointPair> bones = bones_of(weights.bone_set);
   if (weights.bone_count != bones.size())
     return usage_error("weight picture: bone count does not match the bone set");

@@ -29,8 +29,9 @@ std::string check_slots(const BoneSlots& bone, const WeightSlots& weight, std::u
   if (bone[0] == kUnbound) {
     for (int k = 0; k < kMaxBonesPerGaussian; ++k) {
       *slot = k;
-      if (bone[k] != kUnbound) return "unbound (slot 0 is 0xFFFF) but slot " +
-                                      std::to_string(k) + " names bone " + std::to_string(bone[k]);
+      if (bone[k] != kUnbound)
+        return "unbound (slot 0 is 0xFFFF) but slot " + std::to_string(k) + " names bone " +
+               std::to_string(bone[k]);
       if (std::bit_cast<std::uint32_t>(weight[k]) != 0u)
         return "unbound but slot " + std::to_string(k) + " has a weight";
     }
@@ -70,7 +71,8 @@ std::size_t SkinWeights::unbound_count() const {
 }
 
 Status SkinWeights::validate() const {
-  if (bone_set != BoneSet::kMediaPipe && bone_set != BoneSet::kTree)
+  if (bone_set != BoneSet::kMediaPipe && bone_set != BoneSet::kTree &&
+      bone_set != BoneSet::kHumanoid)
     return format_error("skin weights: unknown bone set " +
                         std::to_string(static_cast<std::uint32_t>(bone_set)));
   const std::size_t expected = bones_of(bone_set).size();
@@ -84,7 +86,8 @@ Status SkinWeights::validate() const {
   for (std::size_t i = 0; i < bone.size(); ++i) {
     int slot = 0;
     const std::string why = check_slots(bone[i], weight[i], bone_count, &slot);
-    if (!why.empty()) return format_error("skin weights: Gaussian " + std::to_string(i) + ": " + why);
+    if (!why.empty())
+      return format_error("skin weights: Gaussian " + std::to_string(i) + ": " + why);
   }
   return {};
 }

@@ -18,9 +18,11 @@ namespace {
 
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
+using rig::kHeadJoint;
 using rig::kNeck;
 using rig::kPelvis;
 using rig::kRigJointCount;
+using rig::kUpperChest;
 using splatrig::testing::TestRng;
 
 constexpr double kPi = std::numbers::pi;
@@ -102,15 +104,21 @@ Quaterniond random_rotation(TestRng& rng, double max_deg) {
   return Quaterniond(Eigen::AngleAxisd(rng.uniform(-max_deg, max_deg) * kDeg, random_axis(rng)));
 }
 
-// Random rotations at every joint that carries a bone (pelvis yaw up to 180 degrees).
+// Random rotations at the pelvis (yaw up to 180 degrees), the upper chest (the shoulders against
+// the hips), the neck, the head and every limb joint.
 rig::Pose random_pose(TestRng& rng) {
   rig::Pose p;
   p.local[kPelvis] = Quaterniond(Eigen::AngleAxisd(rng.uniform(-kPi, kPi), Vector3d::UnitY())) *
                      random_rotation(rng, 30);
-  for (int j : {kNeck, 0, 11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28})
+  p.local[kUpperChest] = random_rotation(rng, 30);
+  for (int j : {kNeck, kHeadJoint, 11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28})
     p.local[j] = random_rotation(rng, 70);
   return p;
 }
+
+// The joints whose world rotation the retargeting recovers exactly from landmarks alone: the
+// head, the limbs, hands and feet (the trunk's chain is shared out, not observed).
+constexpr int kExactJoints[] = {kHeadJoint, 11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28};
 
 // A pose whose elbows and knees bend only about their rest hinges (by 35..90 degrees), with
 // arbitrary shoulders, hips, torso, hands and feet: the retargeting can recover it exactly.
@@ -152,18 +160,27 @@ TEST(Retarget, RandomPosesAreMatchedBoneForBone) {
       EXPECT_LE(s.max_deg, 1e-6) << "trial " << trial;
       EXPECT_LE(s.mean_deg, s.p95_deg);
       EXPECT_LE(s.p95_deg, s.max_deg);
-      // Every tree bone, torso, head, hands and feet included, points the observed way.
+      // Every humanoid bone below the trunk, head, hands and feet included, points the
+      // observed way; the trunk's chord (pelvis -> shoulders' midpoint) too.
       const rig::PosedSkeleton posed =
           rig::forward_kinematics(rig::rig_joint_positions(rest), *pose);
       const rig::PosedSkeleton seen =
           rig::forward_kinematics(rig::rig_joint_positions(rest), truth);
-      for (const rig::JointPair& b : rig::bones_of(rig::BoneSet::kTree)) {
+      for (const rig::JointPair& b : rig::bones_of(rig::BoneSet::kHumanoid)) {
         if (b.b == 21 || b.b == 22) continue;  // thumbs: not used for the hand's roll
+        const int carrier = rig::bone_carrier(b);
+        if (carrier == kPelvis || (carrier >= rig::kSpine && carrier <= kUpperChest) ||
+            carrier == kNeck || carrier == rig::kLeftClavicle || carrier == rig::kRightClavicle)
+          continue;  // the trunk's chain, the neck and the clavicles are shared out
         EXPECT_LE(angle_deg(posed.position[b.b] - posed.position[b.a],
                             seen.position[b.b] - seen.position[b.a]),
                   1e-6)
             << "bone " << b.a << "-" << b.b << " trial " << trial;
       }
+      const auto chord = [](const rig::PosedSkeleton& ps) -> Vector3d {
+        return 0.5 * (ps.position[11] + ps.position[12]) - ps.position[kPelvis];
+      };
+      EXPECT_LE(angle_deg(chord(posed), chord(seen)), 1e-6) << "trial " << trial;
       // Elbow and knee flexion (angle between the two segments) as observed.
       for (auto [a, m, e] : {std::tuple{11, 13, 15}, {12, 14, 16}, {23, 25, 27}, {24, 26, 28}}) {
         const double want = angle_deg(*o[m] - *o[a], *o[e] - *o[m]);
@@ -184,8 +201,8 @@ TEST(Retarget, HingePosesAreRecoveredExactly) {
       const rig::Pose truth = random_hinge_pose(rng, rest);
       Result<rig::Pose> pose = retarget_frame(rest, observed_from(rest, truth), {});
       ASSERT_TRUE(pose);
-      for (int j : {kPelvis, kNeck, 0, 11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28})
-        EXPECT_LT(rotation_angle_deg(pose->local[j], truth.local[j]), 1e-6)
+      for (int j : kExactJoints)
+        EXPECT_LT(rotation_angle_deg(world_rotation(*pose, j), world_rotation(truth, j)), 1e-6)
             << "joint " << j << " trial " << trial;
     }
   }
@@ -319,11 +336,16 @@ TEST(Retarget, MissingJointsKeepTheParentsRotation) {
   const rig::PosedSkeleton posed = rig::forward_kinematics(rig::rig_joint_positions(rest), *pose);
   EXPECT_LE(angle_deg(posed.position[31] - posed.position[27], *o[31] - *o[27]), 1e-6);
 
-  // A missing shoulder: the neck cannot find the shoulder line and keeps the pelvis's rotation.
+  // A missing shoulder: the upper chest cannot find the shoulder line and keeps the pelvis's
+  // rotation (so do the spine, the chest and the neck); without a spine the neck is unaligned too.
   ObservedJoints no_shoulder = observed_from(rest, truth);
   no_shoulder[11].reset();
   ASSERT_TRUE(retarget_frame(rest, no_shoulder, {}, &report));
-  EXPECT_EQ(report.unaligned, (std::vector<int>{11, kNeck}));
+  EXPECT_EQ(report.unaligned, (std::vector<int>{11, kUpperChest}));
+  RetargetOptions rigid;
+  rigid.spine = false;
+  ASSERT_TRUE(retarget_frame(rest, no_shoulder, rigid, &report));
+  EXPECT_EQ(report.unaligned, (std::vector<int>{11, kNeck, kUpperChest}));
 
   ObservedJoints nothing;
   Result<rig::Pose> empty = retarget_frame(rest, nothing, {}, &report);

@@ -54,7 +54,7 @@ TEST(Attachment, BadSpecificationsSayWhy) {
   };
   EXPECT_NE(message("0,0,0,1").find("SELECTION:JOINT"), std::string::npos);
   EXPECT_NE(message("0,0,0,1:elbow_tip").find("unknown joint 'elbow_tip'"), std::string::npos);
-  EXPECT_NE(message("0,0,0,1:40").find("outside 0..34"), std::string::npos);
+  EXPECT_NE(message("0,0,0,1:41").find("outside 0..40"), std::string::npos);
   EXPECT_NE(message("0,0,0,-1:16").find("radius"), std::string::npos);
   EXPECT_NE(message("0,0,0,1,1:16").find("5 numbers"), std::string::npos);
   EXPECT_NE(message("0,0,0,1,0,1:16").find("no volume"), std::string::npos);

@@ -10,9 +10,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "gt_avatars.h"
 #include "splatrig/io/splat_file.h"
 #include "splatrig/rig/binding.h"
-#include "gt_avatars.h"
 #include "test_support.h"
 
 namespace splatrig::rig {
@@ -85,7 +85,7 @@ TEST(GtBinding, RegionMappingIsComplete) {
   EXPECT_EQ(region_of_bone({17, 19}), kLHand);
   EXPECT_EQ(region_of_bone({28, 32}), kRFoot);
   EXPECT_EQ(region_of_bone({23, kPelvis}), kTorso);
-  EXPECT_EQ(region_of_bone({0, kNeck}), kHead);
+  EXPECT_EQ(region_of_bone({0, kNeck}), gt_avatars::kHead);
   EXPECT_EQ(region_of_bone({11, kNeck}), kTorso);
   EXPECT_EQ(region_of_bone({11, 23}), kTorso);
   EXPECT_EQ(region_of_bone({26, 28}), kRShin);
@@ -95,7 +95,7 @@ TEST(GtBinding, RegionMappingIsComplete) {
   EXPECT_EQ(region_of_joint("J_Bip_R_LowerLeg_108"), kRShin);
   EXPECT_EQ(region_of_joint("J_Bip_L_Little2_65"), kLHand);
   EXPECT_EQ(region_of_joint("J_Bip_C_UpperChest_99"), kTorso);
-  EXPECT_EQ(region_of_joint("J_Sec_Hair2_01_15"), kHead);
+  EXPECT_EQ(region_of_joint("J_Sec_Hair2_01_15"), gt_avatars::kHead);
   EXPECT_EQ(region_of_joint("Skeleton_arm_joint_R"), kRUpperArm);
   EXPECT_EQ(region_of_joint("Skeleton_arm_joint_R__3_"), kRHand);
   EXPECT_EQ(region_of_joint("leg_joint_R_2"), kRShin);
@@ -118,7 +118,7 @@ TEST(GtBinding, ArmsAndLegsAgreeWithTheGroundTruthSkin) {
       if (n == 0) continue;
       std::printf("%-24s %-9s limbs %.1f %%  torso %.1f %%  head %.1f %%  unbound %zu / %zu\n",
                   name, bone_set_name(set), 100 * a.fraction(true), 100 * a.fraction(false, kTorso),
-                  100 * a.fraction(false, kHead), a.unbound, n);
+                  100 * a.fraction(false, gt_avatars::kHead), a.unbound, n);
       std::printf("   ");
       for (int r = kLUpperArm; r < kRegionCount; ++r)
         std::printf(" %s %.0f%%", kRegionNames[r], 100 * a.fraction(true, r));

@@ -56,7 +56,7 @@ TEST(Commands, ParsesTheCliForm) {
     EXPECT_LT((a.axis - b.axis).norm(), 1e-15) << text;  // re-normalised: last bits
     EXPECT_EQ(a.angle_deg, b.angle_deg);
   }
-  for (const char* bad : {"24:x", "24:x:1:2", "35:x:10", "-1:x:10", "left_hipp:x:10", "24:w:10",
+  for (const char* bad : {"24:x", "24:x:1:2", "41:x:10", "-1:x:10", "left_hipp:x:10", "24:w:10",
                           "24:0,0,0:10", "24:1,2:10", "24:1,a,0:10", "24:x:ten", "24:x:nan",
                           "24:x:inf", "24:x:", ":x:10", "2.5:x:10"}) {
     Result<RotationCommand> r = parse_command_string(bad);
@@ -384,7 +384,7 @@ TEST(Pose, BadArgumentsLeaveTheCloudAlone) {
   EXPECT_EQ(apply_pose(cloud, binding, rest, pose).code(), ErrorCode::kUsage);
   EXPECT_TRUE(same_bytes(cloud, s.cloud));
   Pose p;
-  EXPECT_EQ(apply_command({35, Eigen::Vector3d::UnitX(), 1.0, 'x'}, p).code(), ErrorCode::kUsage);
+  EXPECT_EQ(apply_command({41, Eigen::Vector3d::UnitX(), 1.0, 'x'}, p).code(), ErrorCode::kUsage);
   EXPECT_EQ(apply_command({3, Eigen::Vector3d::Zero(), 1.0, 0}, p).code(), ErrorCode::kUsage);
   EXPECT_EQ(apply_command({3, Eigen::Vector3d::UnitX(), NAN, 'x'}, p).code(), ErrorCode::kUsage);
   EXPECT_TRUE(p.is_rest());

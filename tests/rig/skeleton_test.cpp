@@ -1,13 +1,12 @@
 // The joint tree, bone sets, and skeleton JSON (round trips and every bad-input case).
 #include "splatrig/rig/skeleton.h"
 
-#include "splatrig/rig/pose.h"
-
 #include <gtest/gtest.h>
 
 #include <set>
 #include <sstream>
 
+#include "splatrig/rig/pose.h"
 #include "stick_figure.h"
 #include "test_support.h"
 
@@ -29,7 +28,9 @@ TEST(Skeleton, NamesRoundTrip) {
   EXPECT_STREQ(joint_name(32), "right_foot_index");
   EXPECT_STREQ(joint_name(kPelvis), "pelvis");
   EXPECT_STREQ(joint_name(kNeck), "neck");
-  EXPECT_EQ(joint_name(35), nullptr);
+  EXPECT_STREQ(joint_name(kUpperChest), "upper_chest");
+  EXPECT_STREQ(joint_name(kRightClavicle), "right_clavicle");
+  EXPECT_EQ(joint_name(41), nullptr);
   EXPECT_EQ(joint_name(-1), nullptr);
   for (int j = 0; j < kRigJointCount; ++j) EXPECT_EQ(joint_from_name(joint_name(j)), j);
   EXPECT_FALSE(joint_from_name("left_hipp").has_value());
@@ -66,10 +67,16 @@ TEST(Skeleton, TreeIsDepthFirstAndMatchesTheIssue) {
   }
   EXPECT_EQ(t.parent[23], kPelvis);
   EXPECT_EQ(t.parent[24], kPelvis);
-  EXPECT_EQ(t.parent[kNeck], kPelvis);
-  EXPECT_EQ(t.parent[11], kNeck);
-  EXPECT_EQ(t.parent[12], kNeck);
-  EXPECT_EQ(t.parent[0], kNeck);
+  EXPECT_EQ(t.parent[kSpine], kPelvis);
+  EXPECT_EQ(t.parent[kChest], kSpine);
+  EXPECT_EQ(t.parent[kUpperChest], kChest);
+  EXPECT_EQ(t.parent[kNeck], kUpperChest);
+  EXPECT_EQ(t.parent[kHeadJoint], kNeck);
+  EXPECT_EQ(t.parent[kLeftClavicle], kUpperChest);
+  EXPECT_EQ(t.parent[kRightClavicle], kUpperChest);
+  EXPECT_EQ(t.parent[11], kLeftClavicle);
+  EXPECT_EQ(t.parent[12], kRightClavicle);
+  EXPECT_EQ(t.parent[0], kHeadJoint);
   for (int f = 1; f <= 10; ++f) EXPECT_EQ(t.parent[f], 0);
   EXPECT_EQ(t.parent[13], 11);
   EXPECT_EQ(t.parent[15], 13);
@@ -89,24 +96,47 @@ TEST(Skeleton, TreeIsDepthFirstAndMatchesTheIssue) {
     }
   EXPECT_EQ(t.common_ancestor(17, 19), 15);
   EXPECT_EQ(t.common_ancestor(11, 23), kPelvis);
-  EXPECT_EQ(t.common_ancestor(11, 12), kNeck);
+  EXPECT_EQ(t.common_ancestor(11, 12), kUpperChest);
+  EXPECT_EQ(t.common_ancestor(0, 11), kUpperChest);
   EXPECT_EQ(t.common_ancestor(9, 10), 0);
 }
 
 TEST(Skeleton, BoneSets) {
   EXPECT_EQ(bones_of(BoneSet::kMediaPipe).size(), 35u);
+  const JointTree& t = joint_tree();
+  // The tree set keeps the bones (and the order) it had in the 35-joint rig: binding.bin indices.
   const auto tree = bones_of(BoneSet::kTree);
   ASSERT_EQ(tree.size(), 34u);
-  const JointTree& t = joint_tree();
+  EXPECT_EQ(tree[0], (JointPair{kPelvis, kNeck}));
+  EXPECT_EQ(tree[1], (JointPair{0, kNeck}));
+  EXPECT_EQ(tree[12], (JointPair{11, kNeck}));
+  EXPECT_EQ(tree[33], (JointPair{28, 32}));
   for (const JointPair& b : tree) {
     EXPECT_LT(b.a, b.b);
+    EXPECT_LE(b.b, kNeck);
+  }
+  // Its torso bones are carried where the humanoid tree branches: the torso by the pelvis, the
+  // neck-shoulder bones by the upper chest, neck-nose by the neck.
+  EXPECT_EQ(bone_carrier({kPelvis, kNeck}), kPelvis);
+  EXPECT_EQ(bone_carrier({11, kNeck}), kUpperChest);
+  EXPECT_EQ(bone_carrier({0, kNeck}), kNeck);
+  // The humanoid set: the tree's edges without the face points, each carried by its parent end.
+  const auto humanoid = bones_of(BoneSet::kHumanoid);
+  ASSERT_EQ(humanoid.size(), 30u);
+  for (const JointPair& b : humanoid) {
+    EXPECT_LT(b.a, b.b);
     EXPECT_TRUE(t.parent[b.a] == b.b || t.parent[b.b] == b.a);
-    // A tree bone is carried by its parent end.
+    EXPECT_FALSE(b.a >= 1 && b.a <= 10);
     const int parent = t.parent[b.a] == b.b ? b.b : b.a;
     EXPECT_EQ(bone_carrier(b), parent);
   }
+  EXPECT_EQ(humanoid[0], (JointPair{kPelvis, kSpine}));
+  EXPECT_TRUE(bone_set_has_spine(BoneSet::kHumanoid));
+  EXPECT_FALSE(bone_set_has_spine(BoneSet::kTree));
+  EXPECT_EQ(*parse_bone_set("humanoid"), BoneSet::kHumanoid);
+  EXPECT_STREQ(bone_set_name(BoneSet::kHumanoid), "humanoid");
   EXPECT_EQ(bone_carrier({11, 23}), kPelvis);
-  EXPECT_EQ(bone_carrier({11, 12}), kNeck);
+  EXPECT_EQ(bone_carrier({11, 12}), kUpperChest);
   EXPECT_EQ(bone_carrier({27, 31}), 27);
   EXPECT_EQ(bone_carrier({23, 33}), kPelvis);  // pelvis-hip: not moved by a hip rotation
   EXPECT_STREQ(bone_set_name(BoneSet::kTree), "tree");
@@ -207,7 +237,7 @@ TEST(SkeletonJson, BadInputsNameThePath) {
                              "\"id\": 5,\n      \"name\": \"right_eye\"");
     EXPECT_NE(parsed(t).find("'joints[6]': duplicate joint id 5"), std::string::npos) << parsed(t);
   }
-  EXPECT_NE(parsed(replaced("\"id\": 6,", "\"id\": 40,")).find("'joints[6].id'"),
+  EXPECT_NE(parsed(replaced("\"id\": 6,", "\"id\": 41,")).find("'joints[6].id'"),
             std::string::npos);
   EXPECT_NE(parsed(replaced("\"id\": 6,", "\"id\": 5.5,")).find("'joints[6].id'"),
             std::string::npos);
@@ -266,7 +296,7 @@ namespace splatrig::rig {
 namespace {
 
 // Standard bone names: VRM humanoid and Mixamo (prefix or not, any case) name the same joints as
-// ours; clavicles and heads are not joints of this rig; the skeleton JSON carries both names.
+// ours, the spine chain, head and clavicles included; the skeleton JSON carries both names.
 TEST(JointNames, StandardNamesParseAndAreWritten) {
   EXPECT_EQ(joint_from_name("left_shoulder"), 11);
   EXPECT_EQ(joint_from_name("leftUpperArm"), 11);
@@ -277,10 +307,14 @@ TEST(JointNames, StandardNamesParseAndAreWritten) {
   EXPECT_EQ(joint_from_name("hips"), kPelvis);
   EXPECT_EQ(joint_from_name("mixamorig:Neck"), kNeck);
   EXPECT_EQ(joint_from_name("leftToes"), 31);
-  EXPECT_EQ(joint_from_name("LeftShoulder"), std::nullopt);  // Mixamo's clavicle
-  EXPECT_EQ(joint_from_name("leftShoulder"), std::nullopt);  // VRM's clavicle
-  EXPECT_EQ(joint_from_name("Left_Shoulder"), std::nullopt);  // ours are exact
-  EXPECT_EQ(joint_from_name("head"), std::nullopt);
+  EXPECT_EQ(joint_from_name("LeftShoulder"), kLeftClavicle);    // Mixamo's clavicle
+  EXPECT_EQ(joint_from_name("rightShoulder"), kRightClavicle);  // VRM's clavicle
+  EXPECT_EQ(joint_from_name("Left_Shoulder"), std::nullopt);    // ours are exact
+  EXPECT_EQ(joint_from_name("head"), kHeadJoint);
+  EXPECT_EQ(joint_from_name("mixamorig:Spine"), kSpine);
+  EXPECT_EQ(joint_from_name("mixamorig:Spine1"), kChest);
+  EXPECT_EQ(joint_from_name("mixamorig:Spine2"), kUpperChest);
+  EXPECT_EQ(joint_from_name("upperChest"), kUpperChest);
   for (int j = 0; j < kRigJointCount; ++j) {
     if (const char* v = vrm_bone_name(j)) {
       EXPECT_EQ(joint_from_name(v), j) << v;
@@ -290,13 +324,59 @@ TEST(JointNames, StandardNamesParseAndAreWritten) {
     }
   }
   const std::string text = skeleton_to_json(testing::t_pose_skeleton());
-  EXPECT_NE(text.find("\"name\": \"left_hip\",\n      \"vrm\": \"leftUpperLeg\",\n      \"mixamo\": "
-                      "\"mixamorig:LeftUpLeg\""),
-            std::string::npos)
+  EXPECT_NE(
+      text.find("\"name\": \"left_hip\",\n      \"vrm\": \"leftUpperLeg\",\n      \"mixamo\": "
+                "\"mixamorig:LeftUpLeg\""),
+      std::string::npos)
       << text.substr(0, 400);
   Result<RotationCommand> c = parse_command_string("mixamorig:LeftForeArm:x:30");
   ASSERT_TRUE(c) << c.status().to_string();
   EXPECT_EQ(c->joint, 13);
+}
+
+}  // namespace
+}  // namespace splatrig::rig
+
+namespace splatrig::rig {
+namespace {
+
+// Humanoid joints: defaults from the landmarks, placed positions replace them and round-trip
+// through the skeleton JSON; the pelvis cannot be placed.
+TEST(Skeleton, PlacedHumanoidJoints) {
+  Skeleton s = testing::t_pose_skeleton();
+  const auto rest = rig_joint_positions(s);
+  const Eigen::Vector3d pelvis = 0.5 * s.position[23] + 0.5 * s.position[24];
+  const Eigen::Vector3d shoulders = 0.5 * s.position[11] + 0.5 * s.position[12];
+  EXPECT_LT((rest[kNeck] - shoulders).norm(), 1e-15);
+  EXPECT_LT((rest[kChest] - 0.5 * (pelvis + shoulders)).norm(), 1e-12);
+  EXPECT_LT(rest[kSpine].y(), rest[kChest].y());
+  EXPECT_LT(rest[kChest].y(), rest[kUpperChest].y());
+  EXPECT_GT(rest[kLeftClavicle].x(), rest[kNeck].x());
+  EXPECT_LT(rest[kLeftClavicle].x(), s.position[11].x());
+  EXPECT_GT(rest[kHeadJoint].y(), shoulders.y());
+  s.placed[kChest - kFirstPlacedJoint] = Eigen::Vector3d(0.01, 1.2, -0.05);
+  s.placed[kNeck - kFirstPlacedJoint] = Eigen::Vector3d(0.0, 1.45, -0.04);
+  EXPECT_EQ(rig_joint_positions(s)[kChest], Eigen::Vector3d(0.01, 1.2, -0.05));
+  EXPECT_EQ(rig_joint_positions(s)[kSpine], rest[kSpine]);
+  const std::string text = skeleton_to_json(s);
+  EXPECT_NE(text.find("\"name\": \"chest\",\n      \"vrm\": \"chest\",\n      \"mixamo\": "
+                      "\"mixamorig:Spine1\""),
+            std::string::npos)
+      << text;
+  Result<Skeleton> back = parse_skeleton_json(text, "s.json");
+  ASSERT_TRUE(back) << back.status().to_string();
+  EXPECT_EQ(back->placed, s.placed);
+  EXPECT_EQ(skeleton_to_json(*back), text);
+  // The pelvis is the hips' midpoint; a non-finite placed position is refused.
+  std::string bad = text;
+  bad.replace(bad.find("\"id\": 36"), 8, "\"id\": 33");
+  bad.replace(bad.find("\"name\": \"chest\""), 15, "\"name\": \"pelvis\"");
+  Result<Skeleton> r = parse_skeleton_json(bad, "s.json");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.status().message().find("cannot be placed"), std::string::npos)
+      << r.status().message();
+  s.placed[kHeadJoint - kFirstPlacedJoint] = Eigen::Vector3d(0, NAN, 0);
+  EXPECT_FALSE(s.validate());
 }
 
 }  // namespace

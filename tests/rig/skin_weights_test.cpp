@@ -13,10 +13,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "gt_avatars.h"
 #include "splatrig/core/sh.h"
 #include "splatrig/core/synthetic_human.h"
 #include "splatrig/io/splat_file.h"
-#include "gt_avatars.h"
 #include "test_support.h"
 
 namespace splatrig::rig {
@@ -87,9 +87,15 @@ SkinWeights small_weights() {
   SkinWeights w;
   w.bone_set = BoneSet::kTree;
   w.bone_count = 34;
-  w.bone = {{3, 4, 3, 3}, {5, 5, 5, 5}, {kUnbound, kUnbound, kUnbound, kUnbound}, {7, 2, 9, 1},
+  w.bone = {{3, 4, 3, 3},
+            {5, 5, 5, 5},
+            {kUnbound, kUnbound, kUnbound, kUnbound},
+            {7, 2, 9, 1},
             {0, 33, 0, 0}};
-  w.weight = {{0.75f, 0.25f, 0, 0}, {1, 0, 0, 0}, {0, 0, 0, 0}, {0.4f, 0.3f, 0.2f, 0.1f},
+  w.weight = {{0.75f, 0.25f, 0, 0},
+              {1, 0, 0, 0},
+              {0, 0, 0, 0},
+              {0.4f, 0.3f, 0.2f, 0.1f},
               {0.5f, 0.5f, 0, 0}};
   return w;
 }
@@ -272,8 +278,8 @@ TEST(SmoothWeights, ContinuousAcrossTheBindingCut) {
   const Binding hard = bind(a, BoneSet::kTree);
   const SmoothWeightOptions options;
   const SkinWeights w = smooth(a, hard, options);
-  const std::vector<float> r = *bone_thickness(a.human.cloud.pos, hard, a.skeleton,
-                                               options.min_thickness_m);
+  const std::vector<float> r =
+      *bone_thickness(a.human.cloud.pos, hard, a.skeleton, options.min_thickness_m);
   const int upper = bone_index(BoneSet::kTree, 11, 13), fore = bone_index(BoneSet::kTree, 13, 15);
   const Eigen::Vector3f el = a.rest[13].cast<float>();
   const float h = 0.5f * options.blend_factor * (r[upper] + r[fore]);  // below the length cap
@@ -414,7 +420,8 @@ TEST(WeightsBin, CorruptedFieldsAreRejectedWithTheirOffset) {
   cases.push_back({"bone set", 12, "bone set", with(12, 7)});
   cases.push_back({"bone count", 24, "bone count", with(24, 35)});
   cases.push_back({"count", good.size(), "truncated", with(16, 9)});
-  cases.push_back({"bone index", kWeightsHeaderBytes + 8 * 3 + 2, "Gaussian 3", with(kWeightsHeaderBytes + 8 * 3 + 2, 40)});
+  cases.push_back({"bone index", kWeightsHeaderBytes + 8 * 3 + 2, "Gaussian 3",
+                   with(kWeightsHeaderBytes + 8 * 3 + 2, 40)});
   {
     std::vector<std::byte> b = good;
     put_f32(b, wbase + 16 * 1, NAN);
@@ -468,13 +475,12 @@ TEST(PaintWeight, HeatColoursByTheCarriedWeight) {
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const float t = weight_of(w, i, fore);  // the only bone 13 carries in the tree
     const auto rgb = heat_colour(t);
-    for (int c = 0; c < 3; ++c)
-      ASSERT_NEAR(cloud.sh_dc[i * 3 + c], (rgb[c] - 0.5) / kShC0, 1e-5);
+    for (int c = 0; c < 3; ++c) ASSERT_NEAR(cloud.sh_dc[i * 3 + c], (rgb[c] - 0.5) / kShC0, 1e-5);
     lit += t > 0;
   }
   EXPECT_GT(lit, 100u);
   for (float x : cloud.sh_rest) ASSERT_EQ(x, 0.0f);
-  EXPECT_EQ(paint_weight(cloud, w, 35).code(), ErrorCode::kUsage);
+  EXPECT_EQ(paint_weight(cloud, w, 41).code(), ErrorCode::kUsage);
   SkinWeights fewer = w;
   fewer.bone.pop_back();
   fewer.weight.pop_back();
@@ -546,8 +552,8 @@ TEST(SmoothWeightsGt, CloserToTheGroundTruthSkinThanHardBinding) {
     for (const auto& jn : wj["joint_names"]) joint_region.push_back(region_of_joint(jn));
     const Skeleton skeleton = gt_skeleton(gt);
     const auto rest = rig_joint_positions(skeleton);
-    Result<Binding> hard = bind_gaussians(cloud.pos, bone_segments(rest, BoneSet::kTree),
-                                          BoneSet::kTree);
+    Result<Binding> hard =
+        bind_gaussians(cloud.pos, bone_segments(rest, BoneSet::kTree), BoneSet::kTree);
     ASSERT_TRUE(hard.is_ok());
     const Distance h = region_distance(SkinWeights::from_hard(*hard), gw, joint_region);
     std::printf("%-24s hard %.4f (zone %.3f)", name, h.all, h.zone);

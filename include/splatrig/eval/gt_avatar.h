@@ -51,14 +51,18 @@ struct GtAvatar {
   // (bone_count = model joints), slots sorted by falling weight, unused slots weight 0 on slot 0's
   // joint; bone_set is unused.
   rig::SkinWeights weights;
-  // For each of our 35 rig joints, the model joint whose motion it takes (its carrier in the
-  // model): the joint carrying the MediaPipe landmark (posed_<k>.json "carried_by"); pelvis 33
-  // and neck 34 take the lowest common ancestor of the hips' and shoulders' carriers; a landmark
-  // the model lacks takes its parent's.
+  // For each of our 41 rig joints, the model joint whose motion it takes (its carrier in the
+  // model): the joint carrying the MediaPipe landmark (posed_<k>.json "carried_by"); the pelvis
+  // 33 and the upper chest 37 the lowest common ancestor of the hips' and the shoulders'
+  // carriers; chest 36 and spine 35 the two model joints below the upper chest on the way to the
+  // pelvis; the clavicles the upper chest's child on the way to an upper arm, the head 38 the
+  // face's carrier, the neck 34 the upper chest's child on the way to it (each where the model has
+  // such a joint); a joint the model lacks takes its parent's. The skeleton's humanoid joints
+  // with a model joint of their own are placed at its rest position (Skeleton::placed).
   std::array<int, rig::kRigJointCount> model_joint_of{};
   // For each model joint, the rig joint whose motion a Gaussian weighted to it should follow:
-  // the first rig joint (pelvis, neck, arms, legs, nose) that maps to it or to its nearest
-  // mapped ancestor; the pelvis when none does (a root above the hips).
+  // the first rig joint (pelvis, spine chain, clavicles, neck, head, arms, legs, nose) that maps
+  // to it or to its nearest mapped ancestor; the pelvis when none does (a root above the hips).
   std::vector<int> rig_joint_of_model;
   std::vector<GtPose> poses;  // posed_<k>.json, k ascending
 };

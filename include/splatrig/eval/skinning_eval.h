@@ -1,12 +1,12 @@
 // splatrig/eval/skinning_eval.h — how well our binding, weights and skinning reproduce the
 // ground-truth posed avatars (eval/gt_avatar.h), posed with the GT's own joint rotations.
 //
-// For one GT avatar: our rig is built from the GT skeleton (the tree bone set, default binding
-// and smooth weights, as `splatrig bind` makes them). For each GT pose, every one of our 35
-// joints takes the world rotation of the model joint it maps to (GtAvatar::model_joint_of),
-// local rotation L_j = Q_parent^-1 Q_j, the pelvis also its translation, and forward kinematics
-// poses our skeleton; the avatar is posed hard (one bone per Gaussian), LBS and DQS
-// (rig/skinning.h). Compared with the GT posed cloud (pose_gt_cloud):
+// For one GT avatar: our rig is built from the GT skeleton (a bone set, the default unless told,
+// default binding and smooth weights, as `splatrig bind` makes them). For each GT pose, every one
+// of our 41 joints takes the world rotation of the model joint it maps to
+// (GtAvatar::model_joint_of), local rotation L_j = Q_parent^-1 Q_j, the pelvis also its
+// translation, and forward kinematics poses our skeleton; the avatar is posed hard (one bone per
+// Gaussian), LBS and DQS (rig/skinning.h). Compared with the GT posed cloud (pose_gt_cloud):
 //   position error   |ours - GT| per Gaussian: mean over all, and mean over the Gaussians within
 //                    near_joint_m (rest pose) of a bent model joint ("near joints");
 //   gap fraction     both clouds rendered from the same front and side cameras: of the pixels
@@ -22,8 +22,9 @@
 //   true weights     the GT weights moved onto our rig (gt_weights_on_rig) and posed by LBS with
 //                    our skeleton: what the rig's joints allow with perfect weights, so the part
 //                    of the error that no weight computation can remove.
-// Our tree has no spine joints: a GT rotation inside the spine (the torso twist pose) reaches
-// our rig at the neck, so torso Gaussians below it cannot follow exactly.
+// The tree and mediapipe sets have a one-bone torso carried by the pelvis: a GT rotation inside
+// the spine (the torso twist pose) moves our shoulders, neck and head with the spine chain, but
+// not the torso's own Gaussians. The humanoid set's spine bones follow it.
 #pragma once
 
 #include <array>
@@ -41,6 +42,7 @@
 namespace splatrig::eval {
 
 struct SkinningEvalOptions {
+  rig::BoneSet bone_set = rig::kDefaultBoneSet;
   rig::SmoothWeightOptions weights;  // thread_count is taken from here too
   // Contact-aware binding (rig/contact_binding.h, the default of `bind` and `rig`), or plain
   // nearest-bone binding (false).
@@ -105,10 +107,10 @@ std::vector<std::uint8_t> contact_gaussians(const GtAvatar& avatar, double conta
 double weight_distance(const GtAvatar& avatar, const rig::SkinWeights& ours);
 
 // The GT weights on our bones: each model joint's weight goes to the rig joint that follows it
-// (rig_joint_of_model), summed there, onto the first tree bone that joint carries (bone_carrier;
-// a joint that carries none, a leaf, hands its weight to its nearest ancestor that does); the 4
-// largest, renormalised. Valid rig::SkinWeights over the default (tree) bone set.
-rig::SkinWeights gt_weights_on_rig(const GtAvatar& avatar);
+// (rig_joint_of_model), summed there, onto the first bone of the set that joint carries
+// (bone_carrier; a joint that carries none, a leaf, hands its weight to its nearest ancestor that
+// does); the 4 largest, renormalised. Valid rig::SkinWeights over that bone set.
+rig::SkinWeights gt_weights_on_rig(const GtAvatar& avatar, rig::BoneSet set = rig::kDefaultBoneSet);
 
 // The whole evaluation of one avatar. usage_error on bad options; errors of the rig steps.
 Result<SkinningEvaluation> evaluate_skinning(const GtAvatar& avatar,

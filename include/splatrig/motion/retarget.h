@@ -7,14 +7,22 @@
 // only).
 //
 // How each joint's world rotation W_j is chosen (the bones a joint carries, see bone_carrier()):
-//   pelvis 33  the rotation taking the rest (hip line 24->23, spine pelvis->neck) to the observed
-//              pair; the two are fitted symmetrically (frames built from their bisectors), so yaw
-//              and lean are both recovered and an observed hip/spine angle that differs from the
-//              rig's splits its error between them.
-//   neck 34    the shoulder line 12->11 exactly, rolled about it so that the neck->nose bone
-//              matches (only the shoulder line when the nose is missing: then the roll is the
-//              pelvis's, i.e. the shortest arc relative to the pelvis frame).
-//   head 0     the ear line 8->7 exactly, rolled so that the ears->nose direction matches.
+//   pelvis 33  the rotation taking the rest (hip line 24->23, chord pelvis -> shoulders'
+//              midpoint) to the observed pair; the two are fitted symmetrically (frames built
+//              from their bisectors), so yaw and lean are both recovered and an observed
+//              hip/chord angle that differs from the rig's splits its error between them.
+//   upper chest 37  the shoulder line 12->11 exactly, rolled about it by the chord (the
+//              shortest arc after the pelvis without a chord). With `spine`, the turn from the
+//              pelvis to it is spread evenly over spine 35, chest 36 and upper chest 37 (1/3,
+//              2/3, all; quaternion slerp), and then the four are turned together about the
+//              pelvis so that the posed shoulders' midpoint lies on the observed chord: a bend,
+//              lean or twist of the trunk bends the chain. Without (a rig whose torso is one
+//              rigid bone), spine and chest keep the pelvis's rotation.
+//   head 38    the ear line 8->7 exactly, rolled so that the ears->nose direction matches.
+//   neck 34    with `spine`, half way (slerp) from the upper chest to the head; without, the
+//              shoulder line exactly, rolled so that the shoulders' midpoint -> nose direction
+//              matches (the tree set's neck -> nose bone).
+//   clavicles 39/40 and the nose 0 keep their parent's rotation.
 //   shoulders 11/12, hips 23/24 (the upper arm 11->13, the thigh 23->25): the bone's direction
 //              exactly; its ROLL is chosen from the bend plane of the limb (upper arm + forearm,
 //              thigh + shin) so that the elbow / knee below bends about a fixed hinge axis of the
@@ -71,8 +79,11 @@ enum class RotationSmoothing {
 };
 
 struct RetargetOptions {
-  bool torso = true;      // pelvis, neck and head follow the observed torso; false: they stay
-                          // at rest (the limbs are still aligned in world axes)
+  bool torso = true;      // pelvis, spine chain, neck and head follow the observed torso; false:
+                          // they stay at rest (the limbs are still aligned in world axes)
+  bool spine = true;      // the trunk's bend and twist spread over the spine chain; false: one
+                          // rigid trunk (rigs of the tree and mediapipe bone sets: set it from
+                          // rig::bone_set_has_spine)
   bool limb_roll = true;  // hinge roll for upper arms / thighs, hands and feet rolled by their
                           // landmarks; false: shortest arc relative to the parent everywhere
   double roll_min_bend_deg = 10;   // observed bend below this: shortest-arc roll only

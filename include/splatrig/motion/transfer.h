@@ -58,7 +58,7 @@ Result<TransferResult> transfer(const rig::Skeleton& rest, const SourceFrames& s
                                 const RetargetOptions& options, bool keep_feet_on_floor = true);
 
 // {"format": "splatrig.skeletons/1", "fps", "source", "frames": [{"t", "filled", "joints":
-// [[x, y, z] × 35 (ids 0..34: the rig's posed joints, rig frame)], "source_joints": [[x, y, z]
+// [[x, y, z] × 41 (ids 0..40: the rig's posed joints, rig frame)], "source_joints": [[x, y, z]
 // or null × 33 (the observation, rig axes, its own units)]}]}, for checking a transfer.
 std::string skeletons_json(const rig::Skeleton& rest, const SourceFrames& source,
                            const TransferResult& result);

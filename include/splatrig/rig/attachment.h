@@ -9,7 +9,7 @@
 //   X0,Y0,Z0,X1,Y1,Z1:JOINT    a box, two opposite corners
 //   FILE:JOINT                 a text file of Gaussian indices (the avatar's order), separated
 //                              by whitespace or commas; '#' starts a comment
-// JOINT is an id 0..34 or a name (skeleton.h). The rig directory records the attachments
+// JOINT is an id 0..40 or a name (skeleton.h). The rig directory records the attachments
 // (rig.json "attachments", index lists copied into the directory) so the rig can be rebuilt.
 // Detected props (contact binding: a compact cluster of Gaussians that no body part explains,
 // touching a hand) are attachments too, with kind kDetected.
@@ -35,7 +35,7 @@ struct Attachment {
   std::array<double, 6> box{};         // min corner, max corner (sorted)
   std::vector<std::uint32_t> indices;  // kIndices and kDetected: sorted, unique
   std::string source;                  // kIndices: the file it was read from
-  int joint = 0;                       // 0..34
+  int joint = 0;                       // 0..40
   std::size_t gaussians = 0;           // selected, once applied
 };
 

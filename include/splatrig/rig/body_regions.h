@@ -4,9 +4,10 @@
 // Contact-aware binding (contact_binding.h) decides between body parts, not bones: a Gaussian on
 // the torso's flank under a hanging arm is nearer to the upper arm's bone than to the spine, but
 // it lies on the torso's surface. Parts:
-//   torso     bones carried by the pelvis 33 or the neck 34 (spine, hips, shoulders), but not
-//             the neck -> nose bone
-//   head      the neck -> nose bone and the face bones (carried by 0..10)
+//   torso     bones carried by the pelvis 33, the spine chain 35..37 or the clavicles 39, 40
+//             (spine, hips, shoulders)
+//   head      bones carried by the neck 34, the head 38 or the face points 0..10 (the tree
+//             set's neck -> nose bone, the humanoid neck -> head -> nose)
 //   left_arm  bones carried by 11, 13, 15 (upper arm, forearm, hand); right_arm by 12, 14, 16
 //   left_leg  bones carried by 23, 25, 27 (thigh, shin, foot); right_leg by 24, 26, 28
 // Limbs and the head meet the torso at one joint each (attachment_joint()); two limbs never
@@ -31,11 +32,10 @@ inline constexpr int kBodyRegionCount = 6;
 
 // "torso", "head", "left_arm", "right_arm", "left_leg", "right_leg"; "?" out of range.
 const char* body_region_name(BodyRegion part);
-// The part a rig joint 0..34 belongs to (the face points and the neck's head side: head; the
-// pelvis and neck: torso). Torso for ids out of range.
+// The part a rig joint 0..40 belongs to (the neck, head and face points: head; the pelvis, spine
+// chain and clavicles: torso). Torso for ids out of range.
 BodyRegion body_region_of_joint(int joint);
-// The part of a bone of either bone set: the part of its carrier (bone_carrier), the neck-nose
-// bone and any bone carried by a face point being the head's.
+// The part of a bone of any bone set: the part of its carrier (bone_carrier).
 BodyRegion body_region_of_bone(const JointPair& bone);
 // Where a limb or the head joins the torso: 11, 12, 23, 24, and the neck 34 for the head; -1 for
 // the torso itself.

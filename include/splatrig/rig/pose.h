@@ -32,18 +32,18 @@
 namespace splatrig::rig {
 
 struct RotationCommand {
-  int joint = 0;                                    // 0..34 (33 pelvis, 34 neck)
+  int joint = 0;                                    // 0..40 (skeleton.h)
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();  // rig frame, unit length after parsing
   double angle_deg = 0;                             // degrees, finite
   // How the axis was written, for writing it back: 'x', 'y', 'z', or 0 for a vector.
   char axis_name = 'x';
 };
 
-// Checks a command built in code: joint in 0..34, axis finite and non-zero, angle finite.
+// Checks a command built in code: joint in 0..40, axis finite and non-zero, angle finite.
 // usage_error saying which.
 Status validate_command(const RotationCommand& command);
 
-// The CLI form "JOINT:AXIS:ANGLE": JOINT an id 0..34 or a joint name ("left_hip"), AXIS x|y|z or
+// The CLI form "JOINT:AXIS:ANGLE": JOINT an id 0..40 or a joint name ("left_hip"), AXIS x|y|z or
 // "ax,ay,az" (normalised here), ANGLE degrees. "24:x:-75", "24:0.2,1,0:30", "left_knee:x:90".
 // usage_error naming the part that is wrong (unknown joint, zero or non-numeric axis,
 // non-numeric or non-finite angle, wrong number of ':' fields).
@@ -98,7 +98,7 @@ struct PosedSkeleton {
   std::array<RigidTransform, kRigJointCount> transform;  // G_j, by joint id
 };
 
-// rest: the 35 rest positions (rig_joint_positions()). Plain double arithmetic, no allocation.
+// rest: the 41 rest positions (rig_joint_positions()). Plain double arithmetic, no allocation.
 // A joint whose local rotation and whole parent chain are exactly the identity gets an exactly
 // identity transform.
 PosedSkeleton forward_kinematics(const std::array<Eigen::Vector3d, kRigJointCount>& rest,

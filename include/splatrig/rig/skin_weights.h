@@ -102,7 +102,7 @@ Result<std::vector<float>> bone_thickness(std::span<const float> pos, const Bind
 // Recolours the cloud by the total weight of the bones carried by `joint` (bone_carrier() ==
 // joint), heat colours black -> red -> yellow -> white for 0 -> 1; sh_rest zeroed (a flat
 // picture, like paint_segmentation in rig_dir.h). Unbound Gaussians are black.
-// usage_error when the cloud is invalid, the sizes differ, or joint is outside 0..34.
+// usage_error when the cloud is invalid, the sizes differ, or joint is outside 0..40.
 Status paint_weight(GaussianCloud& cloud, const SkinWeights& weights, int joint);
 
 // The heat colour of t in [0, 1] (clamped), sRGB in [0, 1]: black, red at 1/3, yellow at 2/3,
