@@ -23,7 +23,7 @@ namespace splatrig::cli {
 namespace {
 
 struct BindArgs {
-  std::string avatar, skeleton, output, bones = "tree", weights = "smooth", binding = "contact";
+  std::string avatar, skeleton, output, bones = "humanoid", weights = "smooth", binding = "contact";
   std::vector<std::string> attach;
   bool no_align = false, json = false;
   float max_distance = 0.25f;
@@ -180,10 +180,11 @@ void add_bind_command(CLI::App& app, Action& run) {
                   "Rig directory to write (created; an existing rig in it is replaced; any other "
                   "non-empty directory is refused). All or nothing.")
       ->required();
-  sub->add_option("--bones", args->bones,
-                  "Bone set: tree (34 bones, a one-bone torso, default), humanoid (30 bones: a "
-                  "spine chain pelvis-spine-chest-upper_chest-neck, neck-head, clavicles) or "
-                  "mediapipe (its 35 connections)")
+  sub->add_option(
+         "--bones", args->bones,
+         "Bone set: humanoid (30 bones: a spine chain pelvis-spine-chest-upper_chest-neck, "
+         "neck-head, clavicles; the default), tree (34 bones, a one-bone torso) or "
+         "mediapipe (its 35 connections)")
       ->capture_default_str();
   add_binding_options(sub, args->binding, args->attach);
   sub->add_flag("--no-align", args->no_align,

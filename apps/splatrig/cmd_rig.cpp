@@ -26,7 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RigArgs {
-  std::string avatar, output, method = "multiview", model = "heavy", up, front, bones = "tree",
+  std::string avatar, output, method = "multiview", model = "heavy", up, front, bones = "humanoid",
                               model_dir, weights = "smooth", binding = "contact";
   std::vector<std::string> attach;
   int views = 8, view_size = 512, threads = 0;
@@ -228,8 +228,8 @@ void add_rig_command(CLI::App& app, Action& run) {
                   "Skin weights: smooth (default; weights.bin + weights_<joint>.png) or hard")
       ->capture_default_str();
   sub->add_option("--bones", args->bones,
-                  "Bone set: tree (default), humanoid (a spine chain, neck, head and clavicles) or "
-                  "mediapipe")
+                  "Bone set: humanoid (a spine chain, neck, head and clavicles; the default), tree "
+                  "(a one-bone torso) or mediapipe")
       ->capture_default_str();
   sub->add_option("--view-size", args->view_size, "Size of the square views, pixels")
       ->capture_default_str();

@@ -159,8 +159,8 @@ TEST_F(RigCli, BindWritesARigWhoseBonesMatchTheBodyParts) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto doc = nlohmann::json::parse(r.out);
   EXPECT_EQ(doc["gaussians"], kCount);
-  EXPECT_EQ(doc["bones"], 34);
-  EXPECT_EQ(doc["bone_set"], "tree");
+  EXPECT_EQ(doc["bones"], 30);
+  EXPECT_EQ(doc["bone_set"], "humanoid");
   EXPECT_EQ(doc["unbound"], 0);
   std::size_t total = 0;
   for (const auto& b : doc["per_bone"]) total += b["gaussians"].get<std::size_t>();
@@ -177,7 +177,7 @@ TEST_F(RigCli, BindWritesARigWhoseBonesMatchTheBodyParts) {
   Result<rig::RigData> data = rig::read_rig_dir(rig);
   ASSERT_TRUE(data) << data.status().to_string();
   const SyntheticHuman h = expected_human();
-  const auto bones = rig::bones_of(rig::BoneSet::kTree);
+  const auto bones = rig::bones_of(data->binding.bone_set);
   auto bone_index = [&](int a, int b) {
     for (std::size_t k = 0; k < bones.size(); ++k)
       if (bones[k] == rig::JointPair{std::min(a, b), std::max(a, b)}) return static_cast<int>(k);

@@ -141,19 +141,21 @@ TEST(SkinningEvalShared, TableOnTheSharedAvatars) {
           "true weights %.2f cm %.2f %%\n",
           p.name.c_str(), 100 * m[0].mean_m, 100 * m[1].mean_m, 100 * m[2].mean_m,
           100 * m[0].near_mean_m, 100 * m[1].near_mean_m, 100 * m[2].near_mean_m,
-          100 * m[0].gap_fraction, 100 * m[1].gap_fraction, 100 * m[2].gap_fraction,
-          100 * t.mean_m, 100 * t.gap_fraction);
-      // The GT weights on our rig reproduce every pose our joints can express exactly (all but
-      // the twist inside the spine and CesiumMan's walk): this checks the pose mapping, and says
-      // the error left in those poses is the weights' alone. Measured: max 1e-6 m.
-      const bool expressible = mesh_tpose && p.name.find("twist") == std::string::npos;
-      if (expressible) {
+          100 * m[0].gap_fraction, 100 * m[1].gap_fraction, 100 * m[2].gap_fraction, 100 * t.mean_m,
+          100 * t.gap_fraction);
+      // The GT weights on our (humanoid) rig reproduce every pose of the T-pose avatars exactly,
+      // the torso twist inside the spine included: this checks the pose mapping, and says the
+      // error left in those poses is the weights' alone. Measured: max 1e-6 m. CesiumMan's walk
+      // also bends its toes (1.5-20 degrees against the ankle), which our rig has no joint for:
+      // 0.14-0.25 cm mean.
+      if (mesh_tpose) {
         EXPECT_LT(t.max_m, 1e-5) << name << " " << p.name;
       } else {
         EXPECT_GT(t.mean_m, 1e-3) << name << " " << p.name;
+        EXPECT_LE(t.mean_m, 3e-3) << name << " " << p.name;
       }
-      // Goal: <= 1 cm mean for LBS/DQS. Reached on the T-pose avatars; CesiumMan's walk bends its
-      // spine chain, which our tree (no spine joints) cannot follow.
+      // Goal: <= 1 cm mean for LBS/DQS. Reached on the T-pose avatars; CesiumMan's walk: 0.94-1.16
+      // cm with the humanoid rig (its weights, not its joints, leave most of it).
       if (mesh_tpose) {
         EXPECT_LE(m[1].mean_m, 0.01) << name << " " << p.name;
         EXPECT_LE(m[2].mean_m, 0.01) << name << " " << p.name;

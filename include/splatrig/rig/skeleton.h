@@ -97,14 +97,14 @@ const JointTree& joint_tree();
 // Bone sets for binding. The numeric values are stored in binding.bin and rig.json.
 enum class BoneSet : std::uint32_t {
   kMediaPipe = 0,  // MediaPipe's 35 connections
-  kTree = 1,       // the default: 34 bones, a one-bone torso (pelvis -> neck) with hip and
-                   // shoulder bones from it (pelvis -> hips, neck -> shoulders), neck -> nose, the
-                   // face, limbs, hands and feet (the joint tree of the 35-joint rig this was)
-  kHumanoid = 2,   // 30 bones, the joint tree's edges without the face points: the spine chain
-                   // pelvis -> spine -> chest -> upper_chest -> neck, neck -> head -> nose, the
-                   // clavicles upper_chest -> clavicle -> shoulder, limbs, hands and feet
+  kTree = 1,       // 34 bones, a one-bone torso (pelvis -> neck) with hip and shoulder bones
+                   // from it (pelvis -> hips, neck -> shoulders), neck -> nose, the face, limbs,
+                   // hands and feet (the joint tree of the 35-joint rig this was)
+  kHumanoid = 2,   // the default: 30 bones, the joint tree's edges without the face points: the
+                   // spine chain pelvis -> spine -> chest -> upper_chest -> neck, neck -> head ->
+                   // nose, the clavicles upper_chest -> clavicle -> shoulder, limbs, hands, feet
 };
-inline constexpr BoneSet kDefaultBoneSet = BoneSet::kTree;
+inline constexpr BoneSet kDefaultBoneSet = BoneSet::kHumanoid;
 
 const char* bone_set_name(BoneSet set);  // "mediapipe", "tree", "humanoid"
 // Parses "mediapipe", "tree" or "humanoid"; anything else is a usage_error that lists them.
