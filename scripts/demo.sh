@@ -4,8 +4,9 @@
 # with `splatrig rig` (orientation, 8 views, BlazePose, multi-view triangulation, binding), the
 # rig is evaluated against the true skeleton, and the avatar is animated through the paper's
 # Fig. 6 pose sequence (rest; right hip 24 -75 deg about x, the leg kicks forward; + right knee
-# 26 +45 deg, the knee bends; + left shoulder 11 +45 deg about y, the arm swings forward) to a
-# GIF and an MP4. With AVATAR (a .ply/.splat of a person, any axes), the same for that file.
+# 26 +45 deg, the knee bends; + left shoulder 11 +45 deg about y, the arm swings forward), then a
+# bow and a side lean bending the spine chain (spine, chest, upper_chest 12 deg each about x, then
+# 10 deg each about z, by their Mixamo and VRM names) to a GIF and an MP4. With AVATAR (a .ply/.splat of a person, any axes), the same for that file.
 # Then a short I/O tour (transform, convert, info, render, turntable). Outputs go to out/ (or
 # $SPLATRIG_DEMO_DIR).
 set -euo pipefail
@@ -38,7 +39,7 @@ if [[ -z "$user_avatar" ]]; then
 fi
 
 echo
-echo "== pose and animate: the paper's Fig. 6 sequence"
+echo "== pose and animate: the paper's Fig. 6 sequence, then a bow and a side lean of the spine"
 cat > "$out/fig6_motion.json" <<'JSON'
 {
   "format": "splatrig.motion/1",
@@ -50,7 +51,14 @@ cat > "$out/fig6_motion.json" <<'JSON'
                   {"joint": 26, "axis": "x", "angle": 45}]},
     {"commands": [{"joint": 24, "axis": "x", "angle": -75},
                   {"joint": 26, "axis": "x", "angle": 45},
-                  {"joint": 11, "axis": "y", "angle": 45}]}
+                  {"joint": 11, "axis": "y", "angle": 45}]},
+    {"commands": [{"joint": "spine", "axis": "x", "angle": 12},
+                  {"joint": "mixamorig:Spine1", "axis": "x", "angle": 12},
+                  {"joint": "upperChest", "axis": "x", "angle": 12}]},
+    {"commands": [{"joint": "spine", "axis": "z", "angle": 10},
+                  {"joint": "mixamorig:Spine1", "axis": "z", "angle": 10},
+                  {"joint": "upperChest", "axis": "z", "angle": 10}]},
+    {"commands": []}
   ]
 }
 JSON
