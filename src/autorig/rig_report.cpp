@@ -1,7 +1,10 @@
 #include "splatrig/autorig/rig_report.h"
 
+#include <algorithm>
+#include <array>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "splatrig/pose/pose_overlay.h"
 #include "splatrig/render/renderer.h"
@@ -24,7 +27,8 @@ void corner_mark(io::Image& img, bool ok) {
 }
 
 // The skeleton drawn as a "pose" so draw_pose's look is shared: projected joints, visibility 1.
-void draw_skeleton(io::Image& img, const render::Camera& cam, const rig::Skeleton& sk) {
+void draw_skeleton(io::Image& img, const render::Camera& cam, const rig::Skeleton& sk,
+                   rig::BoneSet set) {
   pose::PoseResult p;
   p.detected = true;
   for (int j = 0; j < 33; ++j) {
@@ -36,6 +40,32 @@ void draw_skeleton(io::Image& img, const render::Camera& cam, const rig::Skeleto
     l.visibility = l.presence = 1;
   }
   pose::draw_pose(img, p, 0.5f);
+  // The rig's own joints (pelvis, spine chain, neck, head, clavicles) and the bones of its set
+  // that reach them, in yellow.
+  const auto rest = rig::rig_joint_positions(sk);
+  std::array<std::optional<Eigen::Vector2d>, rig::kRigJointCount> at;
+  for (int j = 0; j < rig::kRigJointCount; ++j) {
+    Eigen::Vector2d px;
+    if (cam.project(rest[static_cast<std::size_t>(j)], &px)) at[static_cast<std::size_t>(j)] = px;
+  }
+  const float radius = std::max(1.5f, static_cast<float>(std::max(img.width, img.height)) / 300.0f);
+  constexpr std::array<std::uint8_t, 3> kYellow = {255, 215, 0};
+  for (const rig::JointPair& b : rig::bones_of(set)) {
+    if (b.b < rig::kPelvis) continue;  // a MediaPipe connection, drawn above
+    const auto& pa = at[static_cast<std::size_t>(b.a)];
+    const auto& pb = at[static_cast<std::size_t>(b.b)];
+    if (!pa || !pb) continue;
+    pose::draw_segment(img, static_cast<float>(pa->x()), static_cast<float>(pa->y()),
+                       static_cast<float>(pb->x()), static_cast<float>(pb->y()), radius, kYellow);
+  }
+  for (const rig::JointPair& b : rig::bones_of(set))
+    for (const int j : {b.a, b.b}) {
+      const auto& dot = at[static_cast<std::size_t>(j)];
+      if (j < rig::kPelvis || !dot) continue;
+      const float x = static_cast<float>(dot->x()), y = static_cast<float>(dot->y());
+      pose::draw_segment(img, x, y, x, y, radius * 1.8f, {40, 40, 40});
+      pose::draw_segment(img, x, y, x, y, radius * 1.1f, kYellow);
+    }
 }
 
 std::string view_file(int k) {
@@ -76,7 +106,7 @@ Result<std::vector<NamedImage>> report_images(const AutoRigResult& result,
     const render::Camera cam = render::view_camera(avatar, view, framing);
     if (Status s = renderer.render(avatar, cam, ro, &frame); !s) return s;
     io::Image img = render::to_image(frame);
-    draw_skeleton(img, cam, result.rig.skeleton);
+    draw_skeleton(img, cam, result.rig.skeleton, result.rig.binding.bone_set);
     out.emplace_back(name, std::move(img));
   }
   GaussianCloud painted = rig::paint_copy(avatar);
@@ -102,22 +132,30 @@ std::string report_json(const AutoRigResult& r, const std::string& source_name) 
   nlohmann::ordered_json views = nlohmann::ordered_json::array();
   for (std::size_t k = 0; k < r.views.size(); ++k) {
     const RenderedView& v = r.views[k];
-    nlohmann::ordered_json e = {{"view", k},         {"yaw_deg", v.yaw_deg},
-                                {"pitch_deg", v.pitch_deg}, {"detected", v.pose.detected},
+    nlohmann::ordered_json e = {{"view", k},
+                                {"yaw_deg", v.yaw_deg},
+                                {"pitch_deg", v.pitch_deg},
+                                {"detected", v.pose.detected},
                                 {"detection_score", v.pose.detection_score},
                                 {"pose_flag", v.pose.pose_flag},
-                                {"render_ms", v.render_ms}, {"detect_ms", v.detect_ms}};
+                                {"render_ms", v.render_ms},
+                                {"detect_ms", v.detect_ms}};
     if (r.triangulation && k < r.triangulation->swapped.size())
       e["relabelled_left_right"] = bool(r.triangulation->swapped[k]);
     const render::Camera& c = v.camera;
-    e["camera"] = {{"width", c.width},          {"height", c.height}, {"fx", c.fx},
-                   {"fy", c.fy},                {"cx", c.cx},         {"cy", c.cy},
-                   {"world_to_camera_rotation",
-                    {{c.rotation_cam_world(0, 0), c.rotation_cam_world(0, 1), c.rotation_cam_world(0, 2)},
-                     {c.rotation_cam_world(1, 0), c.rotation_cam_world(1, 1), c.rotation_cam_world(1, 2)},
-                     {c.rotation_cam_world(2, 0), c.rotation_cam_world(2, 1), c.rotation_cam_world(2, 2)}}},
-                   {"camera_position",
-                    {c.position_world().x(), c.position_world().y(), c.position_world().z()}}};
+    e["camera"] = {
+        {"width", c.width},
+        {"height", c.height},
+        {"fx", c.fx},
+        {"fy", c.fy},
+        {"cx", c.cx},
+        {"cy", c.cy},
+        {"world_to_camera_rotation",
+         {{c.rotation_cam_world(0, 0), c.rotation_cam_world(0, 1), c.rotation_cam_world(0, 2)},
+          {c.rotation_cam_world(1, 0), c.rotation_cam_world(1, 1), c.rotation_cam_world(1, 2)},
+          {c.rotation_cam_world(2, 0), c.rotation_cam_world(2, 1), c.rotation_cam_world(2, 2)}}},
+        {"camera_position",
+         {c.position_world().x(), c.position_world().y(), c.position_world().z()}}};
     if (v.pose.detected) {
       nlohmann::ordered_json lms = nlohmann::ordered_json::array();
       for (const pose::Landmark& l : v.pose.landmarks)
@@ -142,11 +180,15 @@ std::string report_json(const AutoRigResult& r, const std::string& source_name) 
     j["joints"] = joints;
   }
   const AutoRigTimings& t = r.timings;
-  j["timings_ms"] = {{"axes", t.axes_ms},         {"load_models", t.load_models_ms},
+  j["timings_ms"] = {{"axes", t.axes_ms},
+                     {"load_models", t.load_models_ms},
                      {"render", t.render_ms},
-                     {"detect", t.detect_ms},     {"triangulate", t.triangulate_ms},
-                     {"center", t.center_ms},     {"transform", t.transform_ms},
-                     {"bind", t.bind_ms},         {"total", t.total_ms},
+                     {"detect", t.detect_ms},
+                     {"triangulate", t.triangulate_ms},
+                     {"center", t.center_ms},
+                     {"transform", t.transform_ms},
+                     {"bind", t.bind_ms},
+                     {"total", t.total_ms},
                      {"views_rendered", t.views_rendered}};
   if (r.person_found) {
     j["gaussians"] = r.rig.binding.size();
@@ -173,7 +215,8 @@ std::string report_html(const AutoRigResult& r, const std::vector<NamedImage>& i
                 r.up_world.x(), r.up_world.y(), r.up_world.z(), r.facing_world.x(),
                 r.facing_world.y(), r.facing_world.z(), r.axes.height(), r.units.c_str(),
                 r.timings.render_ms, r.timings.detect_ms, r.timings.triangulate_ms,
-                r.timings.center_ms, r.timings.bind_ms, r.timings.total_ms, r.timings.views_rendered);
+                r.timings.center_ms, r.timings.bind_ms, r.timings.total_ms,
+                r.timings.views_rendered);
   h += buf;
   auto figure = [&](const std::string& name) {
     const std::string rel = name.rfind("report/", 0) == 0 ? name.substr(7) : name;
@@ -190,8 +233,9 @@ std::string report_html(const AutoRigResult& r, const std::vector<NamedImage>& i
          "<th>reprojection rms px</th><th>centring shift</th></tr>\n";
     for (int k = 0; k < 33; ++k) {
       const TriangulatedPoint& p = r.triangulation->joints[static_cast<std::size_t>(k)];
-      std::snprintf(buf, sizeof buf, "<tr><td>%d</td><td>%s</td><td>%zu</td><td>%.1f</td><td>%.4f</td></tr>\n",
-                    k, rig::joint_name(k), p.used.size(), p.rms_px,
+      std::snprintf(buf, sizeof buf,
+                    "<tr><td>%d</td><td>%s</td><td>%zu</td><td>%.1f</td><td>%.4f</td></tr>\n", k,
+                    rig::joint_name(k), p.used.size(), p.rms_px,
                     r.centering_shift[static_cast<std::size_t>(k)].norm());
       h += buf;
     }

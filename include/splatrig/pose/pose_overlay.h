@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <utility>
 
 #include "splatrig/io/image.h"
@@ -22,5 +23,10 @@ inline constexpr std::array<std::pair<int, int>, 35> kPoseConnections{{
 // visibility below min_visibility, and bones touching them, are skipped. Nothing is drawn when
 // the pose was not detected. Points outside the image are clipped.
 void draw_pose(io::Image& image, const PoseResult& pose, float min_visibility = 0.5f);
+
+// Fills the pixels within `radius` of the segment a-b (pixel coordinates; a == b: a dot) with an
+// RGB colour, clipped to the image.
+void draw_segment(io::Image& image, float ax, float ay, float bx, float by, float radius,
+                  std::array<std::uint8_t, 3> rgb);
 
 }  // namespace splatrig::pose
