@@ -58,14 +58,16 @@ void draw_skeleton(io::Image& img, const render::Camera& cam, const rig::Skeleto
     pose::draw_segment(img, static_cast<float>(pa->x()), static_cast<float>(pa->y()),
                        static_cast<float>(pb->x()), static_cast<float>(pb->y()), radius, kYellow);
   }
+  std::array<bool, rig::kRigJointCount> in_set{};
   for (const rig::JointPair& b : rig::bones_of(set))
-    for (const int j : {b.a, b.b}) {
-      const auto& dot = at[static_cast<std::size_t>(j)];
-      if (j < rig::kPelvis || !dot) continue;
-      const float x = static_cast<float>(dot->x()), y = static_cast<float>(dot->y());
-      pose::draw_segment(img, x, y, x, y, radius * 1.8f, {40, 40, 40});
-      pose::draw_segment(img, x, y, x, y, radius * 1.1f, kYellow);
-    }
+    in_set[static_cast<std::size_t>(b.a)] = in_set[static_cast<std::size_t>(b.b)] = true;
+  for (int j = rig::kPelvis; j < rig::kRigJointCount; ++j) {
+    const auto& dot = at[static_cast<std::size_t>(j)];
+    if (!in_set[static_cast<std::size_t>(j)] || !dot) continue;
+    const float x = static_cast<float>(dot->x()), y = static_cast<float>(dot->y());
+    pose::draw_segment(img, x, y, x, y, radius * 1.8f, {40, 40, 40});
+    pose::draw_segment(img, x, y, x, y, radius * 1.1f, kYellow);
+  }
 }
 
 std::string view_file(int k) {

@@ -54,7 +54,7 @@ struct Vectors {
     return checked({rest[b] - rest[a], *seen[b] - *seen[a]});
   }
   // The shoulders' midpoint at rest and as observed (nullopt unless both shoulders are seen).
-  std::optional<Vector3d> shoulders_rest() const { return 0.5 * (rest[11] + rest[12]); }
+  Vector3d shoulders_rest() const { return 0.5 * (rest[11] + rest[12]); }
   std::optional<Vector3d> shoulders_seen() const {
     if (!seen[11] || !seen[12]) return std::nullopt;
     return 0.5 * (*seen[11] + *seen[12]);
@@ -63,13 +63,13 @@ struct Vectors {
   std::optional<VectorPair> chord() const {
     const std::optional<Vector3d> s = shoulders_seen();
     if (!s || !seen[kPelvis]) return std::nullopt;
-    return checked({*shoulders_rest() - rest[kPelvis], *s - *seen[kPelvis]});
+    return checked({shoulders_rest() - rest[kPelvis], *s - *seen[kPelvis]});
   }
   // Shoulders' midpoint -> b.
   std::optional<VectorPair> from_shoulders(int b) const {
     const std::optional<Vector3d> s = shoulders_seen();
     if (!s || !seen[b]) return std::nullopt;
-    return checked({rest[b] - *shoulders_rest(), *seen[b] - *s});
+    return checked({rest[b] - shoulders_rest(), *seen[b] - *s});
   }
   std::optional<VectorPair> checked(const VectorPair& v) const {
     if (!(v.rest.norm() > rest_eps) || !(v.seen.norm() > seen_eps)) return std::nullopt;
@@ -243,7 +243,7 @@ class FrameSolver {
           const Vector3d posed = world_[kPelvis] * (r[kSpine] - r[kPelvis]) +
                                  world_[kSpine] * (r[kChest] - r[kSpine]) +
                                  world_[kChest] * (r[kUpperChest] - r[kChest]) +
-                                 world_[kUpperChest] * (*v_.shoulders_rest() - r[kUpperChest]);
+                                 world_[kUpperChest] * (v_.shoulders_rest() - r[kUpperChest]);
           const Quaterniond c = Quaterniond::FromTwoVectors(posed, chord->seen);
           for (int j : {kPelvis, kSpine, kChest, kUpperChest})
             if (set_[j]) set(j, c * world_[j]);

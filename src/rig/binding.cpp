@@ -181,8 +181,7 @@ std::vector<std::size_t> Binding::counts_per_bone() const {
 
 Status Binding::validate() const {
   const std::size_t expected = bones_of(bone_set).size();
-  if (bone_set != BoneSet::kMediaPipe && bone_set != BoneSet::kTree &&
-      bone_set != BoneSet::kHumanoid)
+  if (!is_bone_set(static_cast<std::uint32_t>(bone_set)))
     return format_error("binding: unknown bone set " +
                         std::to_string(static_cast<std::uint32_t>(bone_set)));
   if (bone_count != expected)

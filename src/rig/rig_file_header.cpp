@@ -40,8 +40,7 @@ Result<RigFileHeader> parse_rig_file_header(std::span<const std::byte> bytes,
     return fail(8, "unsupported " + kind + " version " + std::to_string(version) + " (expected " +
                        std::to_string(format.version) + ")");
   const std::uint32_t set_value = get_u32(bytes.data() + 12);
-  if (set_value > static_cast<std::uint32_t>(BoneSet::kHumanoid))
-    return fail(12, "unknown bone set " + std::to_string(set_value));
+  if (!is_bone_set(set_value)) return fail(12, "unknown bone set " + std::to_string(set_value));
   RigFileHeader h;
   h.bone_set = static_cast<BoneSet>(set_value);
   h.count = get_u64(bytes.data() + 16);

@@ -266,6 +266,10 @@ std::span<const JointPair> bones_of(BoneSet set) {
   return kTreeBones;
 }
 
+bool is_bone_set(std::uint32_t value) {
+  return value <= static_cast<std::uint32_t>(BoneSet::kHumanoid);
+}
+
 bool bone_set_has_spine(BoneSet set) {
   return set == BoneSet::kHumanoid;
 }
@@ -335,7 +339,7 @@ Eigen::Vector3d default_joint_position(const Skeleton& skeleton, int joint) {
 std::array<Eigen::Vector3d, kRigJointCount> rig_joint_positions(const Skeleton& skeleton) {
   std::array<Eigen::Vector3d, kRigJointCount> p;
   for (int j = 0; j < kMediaPipeJointCount; ++j) p[j] = skeleton.position[j];
-  p[kPelvis] = 0.5 * skeleton.position[23] + 0.5 * skeleton.position[24];
+  p[kPelvis] = default_joint_position(skeleton, kPelvis);
   for (int j = kFirstPlacedJoint; j < kRigJointCount; ++j) {
     const std::optional<Eigen::Vector3d>& placed = skeleton.placed[j - kFirstPlacedJoint];
     p[j] = placed ? *placed : default_joint_position(skeleton, j);
@@ -496,25 +500,21 @@ std::string skeleton_to_json(const Skeleton& skeleton) {
   nlohmann::ordered_json j;
   j["format"] = kSkeletonFormat;
   nlohmann::ordered_json joints = nlohmann::ordered_json::array();
-  for (int id = 0; id < kMediaPipeJointCount; ++id) {
-    const Eigen::Vector3d& p = skeleton.position[id];
+  const auto entry = [](int id, const Eigen::Vector3d& p) {
     nlohmann::ordered_json e;
     e["id"] = id;
     e["name"] = kJointNames[id];
     if (const char* vrm = vrm_bone_name(id)) e["vrm"] = vrm;
     if (const char* mixamo = mixamo_bone_name(id)) e["mixamo"] = std::string("mixamorig:") + mixamo;
     e["position"] = {p.x(), p.y(), p.z()};
-    joints.push_back(e);
-  }
+    return e;
+  };
+  for (int id = 0; id < kMediaPipeJointCount; ++id)
+    joints.push_back(entry(id, skeleton.position[id]));
   for (int id = kFirstPlacedJoint; id < kRigJointCount; ++id) {
     const std::optional<Eigen::Vector3d>& p = skeleton.placed[id - kFirstPlacedJoint];
     if (!p) continue;
-    nlohmann::ordered_json e;
-    e["id"] = id;
-    e["name"] = kJointNames[id];
-    if (const char* vrm = vrm_bone_name(id)) e["vrm"] = vrm;
-    if (const char* mixamo = mixamo_bone_name(id)) e["mixamo"] = std::string("mixamorig:") + mixamo;
-    e["position"] = {p->x(), p->y(), p->z()};
+    nlohmann::ordered_json e = entry(id, *p);
     e["placed"] = true;
     joints.push_back(e);
   }

@@ -71,8 +71,7 @@ std::size_t SkinWeights::unbound_count() const {
 }
 
 Status SkinWeights::validate() const {
-  if (bone_set != BoneSet::kMediaPipe && bone_set != BoneSet::kTree &&
-      bone_set != BoneSet::kHumanoid)
+  if (!is_bone_set(static_cast<std::uint32_t>(bone_set)))
     return format_error("skin weights: unknown bone set " +
                         std::to_string(static_cast<std::uint32_t>(bone_set)));
   const std::size_t expected = bones_of(bone_set).size();

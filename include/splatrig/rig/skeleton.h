@@ -107,6 +107,8 @@ enum class BoneSet : std::uint32_t {
 inline constexpr BoneSet kDefaultBoneSet = BoneSet::kHumanoid;
 
 const char* bone_set_name(BoneSet set);  // "mediapipe", "tree", "humanoid"
+// True when a stored value (binding.bin, weights.bin, a BoneSet from anywhere) names a bone set.
+bool is_bone_set(std::uint32_t value);
 // Parses "mediapipe", "tree" or "humanoid"; anything else is a usage_error that lists them.
 Result<BoneSet> parse_bone_set(std::string_view name);
 // The bones of a set, each a sorted pair. Indices into this span are the bone indices that a
