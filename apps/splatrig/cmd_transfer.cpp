@@ -193,9 +193,13 @@ int run_transfer(const TransferArgs& a) {
   guard.keep();
   std::printf(
       "frames %zu at %.3g fps (%d filled: no person there), limb bones vs the source: "
-      "mean %.2f deg, 95th percentile %.2f deg, max %.2f deg over %d bone-frames\n",
+      "mean %.2f deg, 95th percentile %.2f deg, max %.2f deg over %d bone-frames; torso bones "
+      "(pelvis-chest, chest-neck, neck-head): mean %.2f deg, 95th percentile %.2f deg, max %.2f "
+      "deg over %d\n",
       tr->motion.frames.size(), tr->motion.fps, filled, tr->limb_error.mean_deg,
-      tr->limb_error.p95_deg, tr->limb_error.max_deg, tr->limb_error.bones);
+      tr->limb_error.p95_deg, tr->limb_error.max_deg, tr->limb_error.bones,
+      tr->torso_error.mean_deg, tr->torso_error.p95_deg, tr->torso_error.max_deg,
+      tr->torso_error.bones);
   std::fprintf(stderr, "splatrig: wrote %s (%zu frames from %s)%s%s\n", a.output.c_str(),
                tr->motion.frames.size(), a.source.c_str(), a.side_by_side.empty() ? "" : " and ",
                a.side_by_side.c_str());
@@ -236,7 +240,7 @@ void add_transfer_command(CLI::App& app, Action& run) {
   sub->add_option("--end", args->end, "End time, seconds (default: the end)");
   sub->add_option(
       "--skeletons", args->skeletons,
-      "Also write the retargeted skeleton per frame (splatrig.skeletons/1) for checking");
+      "Also write the retargeted skeleton per frame (splatrig.skeletons/2) for checking");
   sub->add_option("--map", args->map,
                   "BVH or glTF: joint map {\"format\": \"splatrig.bvh_map/1\", \"joints\": "
                   "{\"left_hip\": \"MyThigh\", ...}}");

@@ -40,10 +40,9 @@ std::vector<Eigen::Vector3d> bvh_world_positions(const BvhClip& clip, int frame)
   return pos;
 }
 
-std::array<std::optional<Eigen::Vector3d>, 33> bvh_landmarks(const BvhClip& clip,
-                                                              const BvhMapping& mapping, int frame) {
+MappedPositions bvh_landmarks(const BvhClip& clip, const BvhMapping& mapping, int frame) {
   const std::vector<Eigen::Vector3d> pos = bvh_world_positions(clip, frame);
-  std::array<std::optional<Eigen::Vector3d>, 33> out;
+  MappedPositions out;
   for (std::size_t id = 0; id < out.size(); ++id) {
     const int j = mapping.joint[id];
     if (j >= 0 && static_cast<std::size_t>(j) < pos.size()) out[id] = pos[static_cast<std::size_t>(j)];

@@ -1,4 +1,4 @@
-// BVH joint names -> MediaPipe's 33 landmarks: built-in tables for the common skeletons, a user
+// BVH joint names -> MediaPipe's 33 landmarks and the rig's spine chain: built-in tables for the common skeletons, a user
 // map file to override them.
 #include <cstddef>
 #include <cstdint>
@@ -70,6 +70,33 @@ const Candidates kTable[] = {
     {32, {"righttoebase", "righttoe", "righttoes", "toe11r", "rfoot", "rtoe"}},
 };
 
+// A skeleton convention's spine chain (normalised names, "" for none), told by a name only it
+// has (tried in this order: SMPL's spine1..3 would read as Mixamo's spine1..2, CMU's Neck1 or
+// Chest2 mark its exports). The rig's spine joint is a child of the pelvis, so it is mapped only
+// where the skeleton's lowest spine joint moves rigidly with its hips (Mixamo, VRM, SMPL): CMU's
+// LowerBack sits on the hips and bends the whole trunk there, so its next joints are the chest
+// and the upper chest (the clavicles' parent, as in the rig), and likewise MakeHuman's.
+struct ChainConvention {
+  std::string_view signature;
+  std::string_view spine, chest, upper_chest, neck, head;
+};
+constexpr ChainConvention kChainConventions[] = {
+    {"thorax", "", "upperback", "thorax", "lowerneck", "head"},  // CMU ASF names
+    {"chest2", "", "chest", "chest2", "neck", "head"},           // CMU BVH (lowerback, Chest...)
+    {"neck1", "", "spine", "spine1", "neck1", "head"},           // CMU BVH (LowerBack, Spine...)
+    {"spine3", "spine1", "spine2", "spine3", "neck", "head"},    // SMPL
+    {"spine2", "spine", "spine1", "spine2", "neck", "head"},     // Mixamo
+    {"upperchest", "spine", "chest", "upperchest", "neck", "head"},  // VRM humanoid
+    {"spine01", "", "spine02", "spine01", "neck01", "head"},         // MakeHuman
+    {"spine", "spine", "chest", "", "neck", "head"},                 // anything else
+};
+
+// The rig joints a map may name besides the landmarks.
+bool mappable_rig_joint(int id) {
+  return id == rig::kSpine || id == rig::kChest || id == rig::kUpperChest || id == rig::kNeck ||
+         id == rig::kHeadJoint;
+}
+
 constexpr int kCoreJoints[] = {11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28};
 
 // A skeleton's joint names and which of them may stand for a landmark (not a BVH End Site).
@@ -108,8 +135,10 @@ Status apply_user_map(const NamedJoints& skeleton, const std::string& path, BvhM
   const std::unordered_map<std::string, int> normalised = name_index(skeleton);
   for (const auto& [key, value] : joints->items()) {
     const std::optional<int> id = rig::joint_from_name(key);
-    if (!id || *id < 0 || *id >= rig::kMediaPipeJointCount)
-      return map_error(path, "joints." + key + ": not a MediaPipe joint name (e.g. left_hip)");
+    if (!id || *id < 0 || (*id >= rig::kMediaPipeJointCount && !mappable_rig_joint(*id)))
+      return map_error(path, "joints." + key +
+                                 ": not a MediaPipe joint name (e.g. left_hip) nor one of the "
+                                 "spine chain's (spine, chest, upper_chest, neck, head)");
     if (value.is_null()) {
       mapping.joint[static_cast<std::size_t>(*id)] = -1;
       continue;
@@ -149,6 +178,18 @@ Result<BvhMapping> map_named_joints(std::span<const std::string> names,
         break;
       }
     }
+  }
+  for (const ChainConvention& c : kChainConventions) {
+    if (!index.contains(std::string(c.signature))) continue;
+    const std::pair<int, std::string_view> chain[] = {{rig::kSpine, c.spine},
+                                                      {rig::kChest, c.chest},
+                                                      {rig::kUpperChest, c.upper_chest},
+                                                      {rig::kNeck, c.neck},
+                                                      {rig::kHeadJoint, c.head}};
+    for (const auto& [id, name] : chain)
+      if (auto it = index.find(std::string(name)); !name.empty() && it != index.end())
+        mapping.joint[static_cast<std::size_t>(id)] = it->second;
+    break;
   }
   if (!user_map_json_path.empty())
     if (Status s = apply_user_map(joints, user_map_json_path, mapping); !s) return s;

@@ -437,10 +437,10 @@ Result<BvhMapping> map_gltf_joints(const GltfClip& clip, const std::string& user
   return m;
 }
 
-std::array<std::optional<Eigen::Vector3d>, 33> gltf_landmarks(
-    const GltfClip& clip, const BvhMapping& mapping, std::span<const Eigen::Matrix4d> world) {
-  std::array<std::optional<Eigen::Vector3d>, 33> out;
-  for (std::size_t k = 0; k < 33; ++k) {
+MappedPositions gltf_landmarks(const GltfClip& clip, const BvhMapping& mapping,
+                               std::span<const Eigen::Matrix4d> world) {
+  MappedPositions out;
+  for (std::size_t k = 0; k < out.size(); ++k) {
     const int j = mapping.joint[k];
     if (j >= 0 && static_cast<std::size_t>(j) < world.size() &&
         j < static_cast<int>(clip.nodes.size()))

@@ -24,15 +24,32 @@ using rig::kUpperChest;
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
-// Observed positions of the 33 landmarks and the pelvis (the hips' midpoint when both are seen);
-// the other humanoid joints are not observed.
+// The spine chain from the pelvis up to the head, in tree order.
+constexpr std::array<int, 6> kChain = {kPelvis, kSpine, kChest, kUpperChest, kNeck, kHeadJoint};
+
+// Observed positions: the landmarks, a clip's spine chain (34..38) and the pelvis (the hips'
+// midpoint when both are seen; an observed 33 is ignored, as are 39 and 40).
 using RigObserved = std::array<std::optional<Vector3d>, kRigJointCount>;
 
 RigObserved rig_observed(const ObservedJoints& observed) {
   RigObserved o;
   for (int j = 0; j < rig::kMediaPipeJointCount; ++j) o[j] = observed[j];
+  for (int j : {kSpine, kChest, kUpperChest, kNeck, kHeadJoint}) o[j] = observed[j];
   if (observed[23] && observed[24]) o[kPelvis] = 0.5 * *observed[23] + 0.5 * *observed[24];
   return o;
+}
+
+// The observed neck (else the shoulders' midpoint) and head (else 3/4 of the ears' midpoint and
+// 1/4 of the nose, as the rig places it by default).
+std::optional<Vector3d> neck_point(const RigObserved& o) {
+  if (o[kNeck]) return o[kNeck];
+  if (o[11] && o[12]) return 0.5 * (*o[11] + *o[12]);
+  return std::nullopt;
+}
+std::optional<Vector3d> head_point(const RigObserved& o) {
+  if (o[kHeadJoint]) return o[kHeadJoint];
+  if (o[0] && o[7] && o[8]) return 0.375 * (*o[7] + *o[8]) + 0.25 * *o[0];
+  return std::nullopt;
 }
 
 // A vector between two points of one rigid part, in the rest pose and as observed.
@@ -211,34 +228,45 @@ class FrameSolver {
 
   void solve_torso() {
     if (!o_.torso) return;
-    // Pelvis: hip line and the trunk's chord.
+    // Pelvis: the hip line and the trunk's chord, or the first observed spine joint of a clip.
     const std::optional<VectorPair> hips = v_.between(24, 23);
     const std::optional<VectorPair> chord = v_.chord();
-    if (hips && chord) {
-      if (std::optional<Quaterniond> q = symmetric_rotation(*hips, *chord)) set(kPelvis, *q);
+    int first_spine = -1;  // the lowest observed joint of spine, chest, upper chest
+    for (int j : {kSpine, kChest, kUpperChest})
+      if (first_spine < 0 && o_.spine && v_.between(kPelvis, j)) first_spine = j;
+    const std::optional<VectorPair> up =
+        first_spine >= 0 ? v_.between(kPelvis, first_spine) : chord;
+    if (hips && up) {
+      if (std::optional<Quaterniond> q = symmetric_rotation(*hips, *up)) set(kPelvis, *q);
     }
     if (!set_[kPelvis]) {
       if (hips)
         set(kPelvis, Quaterniond::FromTwoVectors(hips->rest, hips->seen));
-      else if (chord)
-        set(kPelvis, Quaterniond::FromTwoVectors(chord->rest, chord->seen));
+      else if (up)
+        set(kPelvis, Quaterniond::FromTwoVectors(up->rest, up->seen));
       else
         unaligned_.push_back(kPelvis);
     }
-    // Upper chest: the shoulder line exactly, rolled by the chord.
+    // Upper chest: the shoulder line and a clip's upper chest -> neck fitted together, else the
+    // shoulder line exactly, rolled by the chord.
     const std::optional<VectorPair> shoulders = v_.between(12, 11);
-    two_vector_or_arc(kUpperChest, shoulders, chord);
+    const std::optional<VectorPair> to_neck =
+        o_.spine ? v_.between(kUpperChest, kNeck) : std::nullopt;
+    if (shoulders && to_neck)
+      if (std::optional<Quaterniond> q = symmetric_rotation(*shoulders, *to_neck))
+        set(kUpperChest, *q);
+    if (!set_[kUpperChest]) two_vector_or_arc(kUpperChest, shoulders, chord);
     if (set_[kUpperChest]) {
       const Quaterniond pelvis = set_[kPelvis] ? world_[kPelvis] : Quaterniond::Identity();
       if (o_.spine) {
-        // The turn from the hips' frame to the shoulders' spread evenly over the chain, then the
-        // chain turned about the pelvis so that the shoulders' midpoint lies on the observed
-        // chord.
+        // The turn from the hips' frame to the shoulders' spread evenly over the chain, then
+        // (without observed spine joints) the chain turned about the pelvis so that the
+        // shoulders' midpoint lies on the observed chord.
         const Quaterniond rel = (pelvis.conjugate() * world_[kUpperChest]).normalized();
         const Quaterniond id = Quaterniond::Identity();
         set(kSpine, pelvis * id.slerp(1.0 / 3.0, rel));
         set(kChest, pelvis * id.slerp(2.0 / 3.0, rel));
-        if (chord) {
+        if (chord && first_spine < 0) {
           const auto& r = v_.rest;
           const Vector3d posed = world_[kPelvis] * (r[kSpine] - r[kPelvis]) +
                                  world_[kSpine] * (r[kChest] - r[kSpine]) +
@@ -259,15 +287,70 @@ class FrameSolver {
     if (v_.seen[0] && v_.seen[7] && v_.seen[8])
       face = v_.checked({v_.rest[0] - 0.5 * (v_.rest[7] + v_.rest[8]),
                          *v_.seen[0] - 0.5 * (*v_.seen[7] + *v_.seen[8])});
-    // Neck: with a spine, half way from the upper chest to the head; without, the shoulder line
-    // rolled by the nose (the neck -> nose bone of the tree set points as observed).
+    // Neck: with a spine, half way from the upper chest to the head (then pointed at the head,
+    // below); without, the shoulder line rolled by the nose (the neck -> nose bone of the tree
+    // set points as observed).
     if (o_.spine) {
       two_vector_or_arc(kHeadJoint, ears, face);
       if (set_[kUpperChest] && set_[kHeadJoint])
         set(kNeck, world_[kUpperChest].slerp(0.5, world_[kHeadJoint]));
+      else if (set_[kUpperChest])
+        set(kNeck, world_[kUpperChest]);
+      point_chain();
     } else {
       two_vector_or_arc(kNeck, shoulders, v_.from_shoulders(0));
       two_vector_or_arc(kHeadJoint, ears, face);
+    }
+  }
+
+  // Points the spine chain's bones at its observed joints: for each two consecutive observed
+  // points of (pelvis, spine, chest, upper chest, neck, head) the rig joints between them turn
+  // together (a shortest arc, about the lower one) so that the posed direction between the two
+  // points is the observed one. The pelvis is not turned (it has its fit above): from it, the
+  // joints above turn about the spine joint so that the upper point lands on the observed ray
+  // from the pelvis. The neck and head fall back to the landmarks
+  // (neck_point, head_point); without an observed spine joint (a video) the segment from the
+  // pelvis is left to the chord fit above, and only the neck is pointed at the head.
+  void point_chain() {
+    std::array<std::optional<Vector3d>, kChain.size()> seen;
+    for (std::size_t k = 0; k < kChain.size(); ++k) seen[k] = v_.seen[kChain[k]];
+    const bool any_spine = seen[1] || seen[2] || seen[3];
+    seen[4] = neck_point(v_.seen);
+    seen[5] = head_point(v_.seen);
+    std::size_t a = any_spine ? 0 : 4;
+    for (std::size_t b = a + 1; b < kChain.size(); ++b) {
+      if (!seen[a]) {
+        a = b;
+        continue;
+      }
+      if (!seen[b]) continue;
+      const std::size_t first = std::max<std::size_t>(a, 1);
+      bool all_set = set_[kPelvis] || first > a;
+      Vector3d posed = Vector3d::Zero();
+      for (std::size_t k = first; k < b; ++k) {
+        all_set = all_set && set_[kChain[k]];
+        posed += world_[kChain[k]] * (v_.rest[kChain[k + 1]] - v_.rest[kChain[k]]);
+      }
+      Vector3d target = *seen[b] - *seen[a];
+      if (first > a && all_set) {
+        // From the posed spine joint (p, relative to the pelvis) to the ray t * d, t > 0: the
+        // point at the sub-chain's length from p nearest its current direction.
+        const Vector3d p = world_[kChain[a]] * (v_.rest[kChain[first]] - v_.rest[kChain[a]]);
+        const Vector3d d = target.normalized();
+        const double dp = d.dot(p), disc = dp * dp - p.squaredNorm() + posed.squaredNorm();
+        if (target.norm() > v_.seen_eps && disc >= 0) {
+          const double root = std::sqrt(disc);
+          const Vector3d near = (dp - root) * d - p, far = (dp + root) * d - p;
+          const bool use_far = dp - root <= 0 || far.normalized().dot(posed.normalized()) >=
+                                                     near.normalized().dot(posed.normalized());
+          target = use_far ? far : near;
+        }
+      }
+      if (all_set && first < b && posed.norm() > v_.rest_eps && target.norm() > v_.seen_eps) {
+        const Quaterniond arc = Quaterniond::FromTwoVectors(posed, target);
+        for (std::size_t k = first; k < b; ++k) set(kChain[k], arc * world_[kChain[k]]);
+      }
+      a = b;
     }
   }
 
@@ -432,6 +515,25 @@ void collect_errors(const std::array<Vector3d, kRigJointCount>& rest, const rig:
   }
 }
 
+void collect_torso_errors(const std::array<Vector3d, kRigJointCount>& rest, const rig::Pose& pose,
+                          const ObservedJoints& observed, std::vector<double>& out) {
+  const RigObserved seen = rig_observed(observed);
+  std::optional<Vector3d> chest = seen[kChest];
+  const std::optional<Vector3d> neck = neck_point(seen), head = head_point(seen);
+  if (!chest && seen[kPelvis] && seen[11] && seen[12])
+    chest = 0.5 * *seen[kPelvis] + 0.25 * (*seen[11] + *seen[12]);
+  const std::array<std::optional<Vector3d>, 4> points = {seen[kPelvis], chest, neck, head};
+  constexpr std::array<int, 4> kIds = {kPelvis, kChest, kNeck, kHeadJoint};
+  const rig::PosedSkeleton posed = rig::forward_kinematics(rest, pose);
+  for (std::size_t k = 0; k + 1 < points.size(); ++k) {
+    if (!points[k] || !points[k + 1]) continue;
+    const Vector3d source = *points[k + 1] - *points[k];
+    const Vector3d rig_bone = posed.position[kIds[k + 1]] - posed.position[kIds[k]];
+    if (!(source.norm() > 0) || !(rig_bone.norm() > 0)) continue;
+    out.push_back(angle_deg(rig_bone, source));
+  }
+}
+
 BoneAngleStats stats_of(std::vector<double> errors) {
   BoneAngleStats s;
   s.bones = static_cast<int>(errors.size());
@@ -495,7 +597,7 @@ Result<rig::Pose> retarget_frame(const rig::Skeleton& rest, const ObservedJoints
                                  const RetargetOptions& options, RetargetReport* report) {
   if (Status s = options.validate(); !s) return s;
   if (Status s = rest.validate(); !s) return usage_error("rest skeleton: " + s.message());
-  for (int j = 0; j < rig::kMediaPipeJointCount; ++j)
+  for (int j = 0; j < kRigJointCount; ++j)
     if (observed[j] && !observed[j]->allFinite())
       return usage_error("observed joint " + std::to_string(j) + " (" + rig::joint_name(j) +
                          "): position is not finite");
@@ -575,6 +677,23 @@ Result<BoneAngleStats> bone_angle_errors(const rig::Skeleton& rest,
   std::vector<double> errors;
   for (std::size_t t = 0; t < poses.size(); ++t)
     collect_errors(rest_pos, poses[t], observed[t], errors);
+  return stats_of(std::move(errors));
+}
+
+}  // namespace splatrig::motion
+
+namespace splatrig::motion {
+
+Result<BoneAngleStats> torso_angle_errors(const rig::Skeleton& rest,
+                                          std::span<const rig::Pose> poses,
+                                          std::span<const ObservedJoints> observed) {
+  if (poses.size() != observed.size())
+    return usage_error("torso_angle_errors: " + std::to_string(poses.size()) + " poses but " +
+                       std::to_string(observed.size()) + " observed frames");
+  const std::array<Vector3d, kRigJointCount> rest_pos = rig::rig_joint_positions(rest);
+  std::vector<double> errors;
+  for (std::size_t t = 0; t < poses.size(); ++t)
+    collect_torso_errors(rest_pos, poses[t], observed[t], errors);
   return stats_of(std::move(errors));
 }
 

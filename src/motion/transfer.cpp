@@ -25,8 +25,8 @@ namespace {
 // Rig axes for a source in its own frame: up is the axis nearest to hips -> shoulders in the
 // rest pose (rest_lm; +y when the rest does not tell), left is the first frame's left hip minus
 // right hip, made perpendicular to up; facing = left x up.
-Result<Eigen::Matrix3d> source_to_rig(const std::array<std::optional<Eigen::Vector3d>, 33>& rest_lm,
-                                      const std::array<std::optional<Eigen::Vector3d>, 33>& first,
+Result<Eigen::Matrix3d> source_to_rig(const MappedPositions& rest_lm,
+                                      const MappedPositions& first,
                                       const std::string& source) {
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
   if (rest_lm[23] && rest_lm[24] && rest_lm[11] && rest_lm[12]) {
@@ -53,15 +53,15 @@ Result<Eigen::Matrix3d> source_to_rig(const std::array<std::optional<Eigen::Vect
 // Appends one frame of landmarks (source frame) at time t in rig axes, fixing the axes from the
 // first frame appended (source_to_rig).
 Status append_frame(SourceFrames& s, std::optional<Eigen::Matrix3d>& to_rig,
-                    const std::array<std::optional<Eigen::Vector3d>, 33>& rest_lm,
-                    const std::array<std::optional<Eigen::Vector3d>, 33>& lm, double t) {
+                    const MappedPositions& rest_lm,
+                    const MappedPositions& lm, double t) {
   if (!to_rig) {
     Result<Eigen::Matrix3d> r = source_to_rig(rest_lm, lm, s.source);
     if (!r) return r.status();
     to_rig = *r;
   }
   ObservedJoints o;
-  for (std::size_t j = 0; j < 33; ++j)
+  for (std::size_t j = 0; j < o.size(); ++j)
     if (lm[j]) o[j] = *to_rig * *lm[j];
   s.frames.push_back(o);
   s.t_s.push_back(t);
@@ -172,13 +172,16 @@ Result<TransferResult> transfer(const rig::Skeleton& rest, const SourceFrames& s
   Result<BoneAngleStats> e = bone_angle_errors(rest, r.poses, source.frames);
   if (!e) return e.status();
   r.limb_error = *e;
+  Result<BoneAngleStats> torso = torso_angle_errors(rest, r.poses, source.frames);
+  if (!torso) return torso.status();
+  r.torso_error = *torso;
   return r;
 }
 
 std::string skeletons_json(const rig::Skeleton& rest, const SourceFrames& source,
                            const TransferResult& result) {
   nlohmann::ordered_json j;
-  j["format"] = "splatrig.skeletons/1";
+  j["format"] = "splatrig.skeletons/2";
   j["fps"] = result.motion.fps;
   j["source"] = source.source;
   const auto rest_joints = rig::rig_joint_positions(rest);

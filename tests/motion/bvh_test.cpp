@@ -287,6 +287,10 @@ TEST(BvhMapping, CmuNames) {
   for (const auto& [id, name] : want) EXPECT_EQ(m->joint[id], index_of(c, name)) << id;
   EXPECT_EQ(m->joint[29], -1);  // heels have no BVH joint
   EXPECT_EQ(m->joint[30], -1);
+  EXPECT_EQ(m->joint[rig::kSpine], index_of(c, "Spine"));  // the generic chain: spine, head
+  EXPECT_EQ(m->joint[rig::kHeadJoint], index_of(c, "Head"));
+  EXPECT_EQ(m->joint[rig::kChest], -1);
+  EXPECT_EQ(m->joint[rig::kPelvis], -1);  // never mapped: the hips' midpoint
   const auto lm = bvh_landmarks(c, *m, 0);
   ASSERT_TRUE(lm[11].has_value());
   EXPECT_EQ(*lm[11], bvh_world_positions(c, 0)[static_cast<std::size_t>(index_of(c, "LeftArm"))]);
@@ -309,6 +313,46 @@ TEST(BvhMapping, MixamoPrefixAndCase) {
   EXPECT_EQ(m->joint[16], index_of(c, "mixamorig:RightHand"));
   EXPECT_EQ(m->joint[19], index_of(c, "mixamorig:LeftHandIndex1"));
   EXPECT_EQ(m->joint[0], index_of(c, "mixamorig:Head"));
+}
+
+// Each skeleton convention's spine chain, told by a name only it has.
+TEST(BvhMapping, SpineChainByConvention) {
+  const std::vector<std::string> limbs = {"LeftUpLeg", "LeftLeg", "LeftFoot", "RightUpLeg",
+                                          "RightLeg", "RightFoot", "LeftArm", "LeftForeArm",
+                                          "LeftHand", "RightArm", "RightForeArm", "RightHand"};
+  struct Case {
+    const char* what;
+    std::vector<std::string> chain;                // names added to the limbs
+    std::array<const char*, 5> want;               // spine, chest, upper chest, neck, head ("" none)
+  };
+  const Case cases[] = {
+      {"CMU ASF", {"lowerback", "upperback", "thorax", "lowerneck", "upperneck", "head"},
+       {"", "upperback", "thorax", "lowerneck", "head"}},
+      {"CMU BVH", {"lowerback", "Chest", "Chest2", "lowerneck", "Neck", "Head"},
+       {"", "Chest", "Chest2", "Neck", "Head"}},
+      {"CMU BVH 2", {"LowerBack", "Spine", "Spine1", "Neck", "Neck1", "Head"},
+       {"", "Spine", "Spine1", "Neck1", "Head"}},
+      {"SMPL", {"Spine1", "Spine2", "Spine3", "Neck", "Head"},
+       {"Spine1", "Spine2", "Spine3", "Neck", "Head"}},
+      {"Mixamo", {"mixamorig:Spine", "mixamorig:Spine1", "mixamorig:Spine2", "mixamorig:Neck", "mixamorig:Head"},
+       {"mixamorig:Spine", "mixamorig:Spine1", "mixamorig:Spine2", "mixamorig:Neck", "mixamorig:Head"}},
+      {"VRM", {"spine", "chest", "upperChest", "neck", "head"},
+       {"spine", "chest", "upperChest", "neck", "head"}},
+      {"MakeHuman", {"spine05", "spine04", "spine03", "spine02", "spine01", "neck01", "neck02", "head"},
+       {"", "spine02", "spine01", "neck01", "head"}},
+  };
+  constexpr int kIds[] = {rig::kSpine, rig::kChest, rig::kUpperChest, rig::kNeck, rig::kHeadJoint};
+  for (const Case& k : cases) {
+    std::vector<std::string> names = limbs;
+    names.insert(names.end(), k.chain.begin(), k.chain.end());
+    const BvhClip c = parse_ok(named_bvh("Hips", names));
+    Result<BvhMapping> m = map_bvh_joints(c);
+    ASSERT_TRUE(m.is_ok()) << k.what << ": " << m.status().to_string();
+    for (std::size_t i = 0; i < 5; ++i)
+      EXPECT_EQ(m->joint[static_cast<std::size_t>(kIds[i])],
+                *k.want[i] ? index_of(c, k.want[i]) : -1)
+          << k.what << ": " << rig::joint_name(kIds[i]);
+  }
 }
 
 TEST(BvhMapping, VariantNamesShoulderIsTheShoulderWithoutLeftArm) {
@@ -356,13 +400,14 @@ TEST(BvhMapping, UserMapOverridesAndCompletes) {
   const std::string map = write(
       "map.json",
       R"({"format": "splatrig.bvh_map/1", "joints": {"right_elbow": "bizarro elbow",)"
-      R"( "left_hip": "MyLeftThigh", "nose": null}})");
+      R"( "left_hip": "MyLeftThigh", "nose": null, "mixamorig:Spine1": "LeftArm"}})");
   Result<BvhMapping> m = map_bvh_joints(c, map);
   ASSERT_TRUE(m.is_ok()) << m.status().to_string();
   EXPECT_EQ(m->joint[14], index_of(c, "Bizarro_Elbow"));
   EXPECT_EQ(m->joint[23], index_of(c, "MyLeftThigh"));
   EXPECT_EQ(m->joint[25], index_of(c, "LeftLeg"));  // built-in guesses stay where not overridden
   EXPECT_EQ(m->joint[0], -1);
+  EXPECT_EQ(m->joint[rig::kChest], index_of(c, "LeftArm"));  // spine chain keys by any name
 
   auto fails = [&](const std::string& json, const std::string& want) {
     Result<BvhMapping> r = map_bvh_joints(c, write("bad.json", json));

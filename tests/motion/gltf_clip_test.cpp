@@ -25,33 +25,52 @@ namespace {
 using splatrig::testing::run_cli;
 using splatrig::testing::TempDir;
 
-// The synthetic human's A pose as a Mixamo-named joint tree (identity rest rotations, offsets
-// from the parents), nodes in this order.
+// The synthetic human's A pose as a Mixamo-named joint tree with a spine chain (identity rest
+// rotations, offsets from the parents), nodes in this order.
 struct JointSpec {
   const char* name;
-  int parent;    // index in kJoints, -1 root
-  int landmark;  // MediaPipe id it stands at, or -1 (pelvis: mid hips; neck: mid shoulders)
+  int parent;  // index in kJoints, -1 root
+  int rig_id;  // the rig joint it stands at (landmark, pelvis, spine chain, clavicle)
 };
 constexpr JointSpec kJoints[] = {
-    {"mixamorig:Hips", -1, -1},         {"mixamorig:Spine", 0, -2},
-    {"mixamorig:LeftShoulder", 1, -2},  {"mixamorig:LeftArm", 2, 11},
-    {"mixamorig:LeftForeArm", 3, 13},   {"mixamorig:LeftHand", 4, 15},
-    {"mixamorig:RightShoulder", 1, -2}, {"mixamorig:RightArm", 6, 12},
-    {"mixamorig:RightForeArm", 7, 14},  {"mixamorig:RightHand", 8, 16},
-    {"mixamorig:LeftUpLeg", 0, 23},     {"mixamorig:LeftLeg", 10, 25},
-    {"mixamorig:LeftFoot", 11, 27},     {"mixamorig:LeftToeBase", 12, 31},
-    {"mixamorig:RightUpLeg", 0, 24},    {"mixamorig:RightLeg", 14, 26},
-    {"mixamorig:RightFoot", 15, 28},    {"mixamorig:RightToeBase", 16, 32},
+    {"mixamorig:Hips", -1, rig::kPelvis},       {"mixamorig:Spine", 0, rig::kSpine},
+    {"mixamorig:Spine1", 1, rig::kChest},       {"mixamorig:Spine2", 2, rig::kUpperChest},
+    {"mixamorig:Neck", 3, rig::kNeck},          {"mixamorig:Head", 4, rig::kHeadJoint},
+    {"mixamorig:LeftShoulder", 3, rig::kLeftClavicle},
+    {"mixamorig:LeftArm", 6, 11},               {"mixamorig:LeftForeArm", 7, 13},
+    {"mixamorig:LeftHand", 8, 15},              {"mixamorig:RightShoulder", 3, rig::kRightClavicle},
+    {"mixamorig:RightArm", 10, 12},             {"mixamorig:RightForeArm", 11, 14},
+    {"mixamorig:RightHand", 12, 16},            {"mixamorig:LeftUpLeg", 0, 23},
+    {"mixamorig:LeftLeg", 14, 25},              {"mixamorig:LeftFoot", 15, 27},
+    {"mixamorig:LeftToeBase", 16, 31},          {"mixamorig:RightUpLeg", 0, 24},
+    {"mixamorig:RightLeg", 18, 26},             {"mixamorig:RightFoot", 19, 28},
+    {"mixamorig:RightToeBase", 20, 32},
 };
 constexpr int kJointCount = static_cast<int>(std::size(kJoints));
 
-Eigen::Vector3d rest_position(int k) {
+// A rig joint's rest position: landmarks from the A pose; the spine chain on the hips ->
+// shoulders chord, bowed back a little so that no three joints are in line; the neck above the
+// shoulders, the head above it, the clavicles a quarter of the way to the shoulders.
+Eigen::Vector3d rig_rest_position(int id) {
   const auto j = synthetic_human_joints(SyntheticPose::kA);
-  const auto p = [&](int id) { return j[static_cast<std::size_t>(id)].cast<double>(); };
-  if (kJoints[k].landmark >= 0) return p(kJoints[k].landmark);
-  if (k == 0) return 0.5 * (p(23) + p(24));
-  return 0.5 * (p(11) + p(12));  // spine and clavicles at the neck
+  const auto p = [&](int i) { return j[static_cast<std::size_t>(i)].cast<double>(); };
+  if (id < rig::kMediaPipeJointCount) return p(id);
+  const Eigen::Vector3d pelvis = 0.5 * (p(23) + p(24)), shoulders = 0.5 * (p(11) + p(12));
+  const auto on_chord = [&](double f, double back) {
+    return Eigen::Vector3d(pelvis + f * (shoulders - pelvis) - Eigen::Vector3d(0, 0, back));
+  };
+  switch (id) {
+    case rig::kPelvis: return pelvis;
+    case rig::kSpine: return on_chord(0.25, 0.01);
+    case rig::kChest: return on_chord(0.5, 0.025);
+    case rig::kUpperChest: return on_chord(0.8, 0.015);
+    case rig::kNeck: return shoulders + Eigen::Vector3d(0, 0.04, 0);
+    case rig::kHeadJoint: return shoulders + Eigen::Vector3d(0, 0.16, 0.02);
+    case rig::kLeftClavicle: return on_chord(0.8, 0.015) + 0.25 * (p(11) - shoulders);
+    default: return on_chord(0.8, 0.015) + 0.25 * (p(12) - shoulders);
+  }
 }
+Eigen::Vector3d rest_position(int k) { return rig_rest_position(kJoints[k].rig_id); }
 
 // Appends floats to the buffer as one accessor (SCALAR, VEC3 or VEC4).
 int add_accessor(tinygltf::Model& m, const std::vector<float>& v, int type, int count) {
@@ -85,6 +104,10 @@ struct Keyed {
   std::array<double, 3> deg;
 };
 const Keyed kKeys[] = {
+    {"mixamorig:Spine", Eigen::Vector3d::UnitX(), {0, 15, 25}},
+    {"mixamorig:Spine1", Eigen::Vector3d::UnitY(), {0, 10, 20}},
+    {"mixamorig:Spine2", Eigen::Vector3d::UnitZ(), {0, -8, 5}},
+    {"mixamorig:Neck", Eigen::Vector3d::UnitX(), {0, -20, 10}},
     {"mixamorig:LeftArm", Eigen::Vector3d::UnitZ(), {0, 40, 80}},
     {"mixamorig:LeftForeArm", Eigen::Vector3d::UnitX(), {0, -30, -60}},
     {"mixamorig:RightArm", Eigen::Vector3d::UnitX(), {0, -45, -20}},
@@ -195,17 +218,22 @@ TEST(GltfClip, ReadsHierarchyAnimationAndSamples) {
   ASSERT_FALSE(none);
   EXPECT_NE(none.status().message().find("0 \"wave\""), std::string::npos);
 
-  // LINEAR rotation at 0.25 s: half way from 0 to 40 deg about z, the forearm turns about the
-  // shoulder; the STEP hips still at rest; at 0.75 s they are 2 cm up.
+  // LINEAR rotation at 0.25 s: half way to the 0.5 s keys (the arm's 40 deg about z on top of
+  // the spine's), the forearm turns about the shoulder; the STEP hips still at rest; at 0.75 s they are 2 cm up.
   const int arm = node_named(*clip, "mixamorig:LeftArm"),
             fore = node_named(*clip, "mixamorig:LeftForeArm");
   const int hips = node_named(*clip, "mixamorig:Hips");
   const auto w = gltf_world_transforms(*clip, 0, 0.25);
   const Eigen::Vector3d shoulder = w[static_cast<std::size_t>(arm)].block<3, 1>(0, 3);
   const Eigen::Vector3d elbow = w[static_cast<std::size_t>(fore)].block<3, 1>(0, 3);
-  const Eigen::Vector3d rest_upper = rest_position(4) - rest_position(3);
-  const Eigen::Vector3d want =
-      Eigen::AngleAxisd(20 * std::numbers::pi / 180, Eigen::Vector3d::UnitZ()) * rest_upper;
+  const Eigen::Vector3d rest_upper = rig_rest_position(13) - rig_rest_position(11);
+  const auto deg = [](double d, const Eigen::Vector3d& axis) {
+    return Eigen::AngleAxisd(d * std::numbers::pi / 180, axis);
+  };
+  // Spine, Spine1, Spine2 and the arm itself, each a quarter of the way to its 0.5 s key.
+  const Eigen::Vector3d want = deg(7.5, Eigen::Vector3d::UnitX()) * deg(5, Eigen::Vector3d::UnitY()) *
+                               deg(-4, Eigen::Vector3d::UnitZ()) * deg(20, Eigen::Vector3d::UnitZ()) *
+                               rest_upper;
   EXPECT_LT((elbow - shoulder - want).norm(), 1e-6);
   EXPECT_LT((w[static_cast<std::size_t>(hips)].block<3, 1>(0, 3) - rest_position(0)).norm(), 1e-6);
   const auto w2 = gltf_world_transforms(*clip, 0, 0.75);
@@ -215,7 +243,7 @@ TEST(GltfClip, ReadsHierarchyAnimationAndSamples) {
              end = gltf_world_transforms(*clip, 0, 1.0);
   EXPECT_LT((late[static_cast<std::size_t>(fore)] - end[static_cast<std::size_t>(fore)]).norm(),
             1e-12);
-  EXPECT_NE(describe_gltf_clip(*clip).find("animation 0 \"wave\": 6 channels, 3 key times"),
+  EXPECT_NE(describe_gltf_clip(*clip).find("animation 0 \"wave\": 10 channels, 3 key times"),
             std::string::npos);
 }
 
@@ -225,43 +253,48 @@ TEST(GltfClip, MixamoNamesMapAndTransferRoundTrips) {
   Result<BvhMapping> map = map_gltf_joints(*clip);
   ASSERT_TRUE(map) << map.status().to_string();
   for (int k = 0; k < kJointCount; ++k) {
-    if (kJoints[k].landmark < 0) continue;
-    EXPECT_EQ(map->joint[static_cast<std::size_t>(kJoints[k].landmark)],
-              node_named(*clip, kJoints[k].name))
+    const int id = kJoints[k].rig_id;
+    const bool mapped = id != rig::kPelvis && id != rig::kLeftClavicle && id != rig::kRightClavicle;
+    EXPECT_EQ(map->joint[static_cast<std::size_t>(id)], mapped ? node_named(*clip, kJoints[k].name) : -1)
         << kJoints[k].name;
   }
-  // A rig whose rest skeleton is the clip's own: the retargeted FK joints are the clip's, about
-  // the pelvis (transfer keeps no root travel but what puts the feet on the floor, off here).
+  // A rig whose rest skeleton is the clip's own (its spine chain, neck, head and clavicles
+  // placed at the clip's joints): the retargeted FK joints are the clip's, about the pelvis
+  // (transfer keeps no root travel but what puts the feet on the floor, off here).
   rig::Skeleton rest = rig::Skeleton::with_mediapipe_connections();
-  const auto j = synthetic_human_joints(SyntheticPose::kA);
-  for (std::size_t k = 0; k < 33; ++k) rest.position[k] = j[k].cast<double>();
+  for (int id = 0; id < rig::kMediaPipeJointCount; ++id) rest.position[static_cast<std::size_t>(id)] = rig_rest_position(id);
+  for (int id = rig::kFirstPlacedJoint; id < rig::kRigJointCount; ++id)
+    rest.placed[static_cast<std::size_t>(id - rig::kFirstPlacedJoint)] = rig_rest_position(id);
   Result<SourceFrames> f = frames_from_gltf(*clip, 0, *map, 0, 1e9, 20);
   ASSERT_TRUE(f) << f.status().to_string();
   ASSERT_EQ(f->frames.size(), 21u);  // 0, 0.05, ..., 1 s
   Result<TransferResult> r = transfer(rest, *f, RetargetOptions{}, false);
   ASSERT_TRUE(r) << r.status().to_string();
   const auto rest_joints = rig::rig_joint_positions(rest);
-  double worst = 0;
+  double worst = 0, chain_travel = 0;
   for (std::size_t k = 0; k < f->frames.size(); ++k) {
     const rig::PosedSkeleton posed = rig::forward_kinematics(rest_joints, r->poses[k]);
     const auto w = gltf_world_transforms(*clip, 0, f->t_s[k]);
-    const auto root_of = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) -> Eigen::Vector3d {
-      return 0.5 * (a + b);
-    };
-    const Eigen::Vector3d our_root = root_of(posed.position[23], posed.position[24]);
     const auto clip_at = [&](int id) -> Eigen::Vector3d {
-      return w[static_cast<std::size_t>(map->joint[static_cast<std::size_t>(id)])].block<3, 1>(0,
-                                                                                               3);
+      for (int n = 0; n < kJointCount; ++n)
+        if (kJoints[n].rig_id == id) return w[static_cast<std::size_t>(node_named(*clip, kJoints[n].name))].block<3, 1>(0, 3);
+      return Eigen::Vector3d::Zero();
     };
-    const Eigen::Vector3d clip_root = root_of(clip_at(23), clip_at(24));
-    for (const int id : {11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28}) {
+    const Eigen::Vector3d our_root = posed.position[rig::kPelvis];
+    const Eigen::Vector3d clip_root = clip_at(rig::kPelvis);
+    for (const int id : {11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28, rig::kSpine, rig::kChest,
+                         rig::kUpperChest, rig::kNeck, rig::kHeadJoint, rig::kLeftClavicle,
+                         rig::kRightClavicle}) {
       const Eigen::Vector3d ours = posed.position[static_cast<std::size_t>(id)] - our_root;
       worst = std::max(worst, (ours - (clip_at(id) - clip_root)).norm());
     }
+    chain_travel = std::max(chain_travel, ((clip_at(rig::kHeadJoint) - clip_root) -
+                                           (rig_rest_position(rig::kHeadJoint) - rig_rest_position(rig::kPelvis))).norm());
   }
-  std::printf("  glTF round trip: worst joint %.3g mm over %zu frames\n", worst * 1e3,
-              f->frames.size());
+  std::printf("  glTF round trip: worst joint %.3g mm over %zu frames (the head travels %.0f mm); torso bones mean %.3g deg\n", worst * 1e3,
+              f->frames.size(), chain_travel * 1e3, r->torso_error.mean_deg);
   EXPECT_LT(worst, 1e-3);
+  EXPECT_GT(chain_travel, 0.1);  // the spine's bend and twist move the head by > 10 cm
   // Key times when no --fps.
   Result<SourceFrames> keys = frames_from_gltf(*clip, 0, *map, 0, 1e9, 0);
   ASSERT_TRUE(keys);
@@ -394,7 +427,10 @@ TEST(GltfClip, CesiumManWalkThroughTheCli) {
     "left_wrist": "Skeleton_arm_joint_L__2_", "right_shoulder": "Skeleton_arm_joint_R",
     "right_elbow": "Skeleton_arm_joint_R__2_", "right_wrist": "Skeleton_arm_joint_R__3_",
     "left_hip": "leg_joint_L_1", "left_knee": "leg_joint_L_2", "left_ankle": "leg_joint_L_3",
-    "right_hip": "leg_joint_R_1", "right_knee": "leg_joint_R_2", "right_ankle": "leg_joint_R_3"}})";
+    "right_hip": "leg_joint_R_1", "right_knee": "leg_joint_R_2", "right_ankle": "leg_joint_R_3",
+    "left_foot_index": "leg_joint_L_5", "right_foot_index": "leg_joint_R_5",
+    "chest": "Skeleton_torso_joint_2", "upper_chest": "torso_joint_3",
+    "neck": "Skeleton_neck_joint_1", "head": "Skeleton_neck_joint_2"}})";
   Result<BvhMapping> plain = map_gltf_joints(*clip);
   ASSERT_FALSE(plain);
   EXPECT_NE(plain.status().to_string().find("--map"), std::string::npos);
@@ -411,6 +447,21 @@ TEST(GltfClip, CesiumManWalkThroughTheCli) {
     knee_travel = std::max(knee_travel, (*o[25] - *f->frames[0][25]).norm());
   }
   EXPECT_GT(knee_travel, 0.05);
+  // Onto a humanoid rig (the synthetic human's proportions), against the clip's own joints after
+  // its FK: limbs and the torso's bones (pelvis -> chest -> neck -> head) within 3 deg on average.
+  rig::Skeleton rest = rig::Skeleton::with_mediapipe_connections();
+  const auto j = synthetic_human_joints(SyntheticPose::kA);
+  for (std::size_t k = 0; k < 33; ++k) rest.position[k] = j[k].cast<double>();
+  Result<TransferResult> r = transfer(rest, *f, RetargetOptions{});
+  ASSERT_TRUE(r) << r.status().to_string();
+  std::printf("  CesiumMan walk %zu frames: limb bones mean %.3f deg (max %.3f), torso bones mean "
+              "%.3f deg, p95 %.3f, max %.3f (%d)\n",
+              f->frames.size(), r->limb_error.mean_deg, r->limb_error.max_deg,
+              r->torso_error.mean_deg, r->torso_error.p95_deg, r->torso_error.max_deg,
+              r->torso_error.bones);
+  EXPECT_LE(r->limb_error.mean_deg, 3.0);
+  EXPECT_EQ(r->torso_error.bones, 3 * static_cast<int>(f->frames.size()));
+  EXPECT_LE(r->torso_error.mean_deg, 3.0);
 }
 
 }  // namespace

@@ -170,8 +170,9 @@ TEST(Retarget, RandomPosesAreMatchedBoneForBone) {
         if (b.b == 21 || b.b == 22) continue;  // thumbs: not used for the hand's roll
         const int carrier = rig::bone_carrier(b);
         if (carrier == kPelvis || (carrier >= rig::kSpine && carrier <= kUpperChest) ||
-            carrier == kNeck || carrier == rig::kLeftClavicle || carrier == rig::kRightClavicle)
-          continue;  // the trunk's chain, the neck and the clavicles are shared out
+            carrier == rig::kLeftClavicle || carrier == rig::kRightClavicle)
+          continue;  // the trunk's chain and the clavicles are shared out (the neck points at
+                     // the head: its bone is exact)
         EXPECT_LE(angle_deg(posed.position[b.b] - posed.position[b.a],
                             seen.position[b.b] - seen.position[b.a]),
                   1e-6)
@@ -188,6 +189,43 @@ TEST(Retarget, RandomPosesAreMatchedBoneForBone) {
             angle_deg(posed.position[m] - posed.position[a], posed.position[e] - posed.position[m]);
         EXPECT_NEAR(got, want, 1e-6) << "joint " << m;
       }
+    }
+  }
+}
+
+// A clip with its own spine chain (observed spine, chest, upper chest, neck and head): the
+// retargeted skeleton is the observed one, every joint in place about the pelvis, whatever the
+// chain's bend and twist; with the chest and upper chest only (CMU's chain), the torso's bones
+// still point as observed.
+TEST(Retarget, ObservedSpineChainIsFollowedExactly) {
+  TestRng rng{5};
+  for (const rig::Skeleton& rest : rest_skeletons()) {
+    const auto rest_pos = rig::rig_joint_positions(rest);
+    for (int trial = 0; trial < 30; ++trial) {
+      rig::Pose truth = random_pose(rng);
+      for (int j : {rig::kSpine, rig::kChest}) truth.local[j] = random_rotation(rng, 25);
+      const rig::PosedSkeleton seen = rig::forward_kinematics(rest_pos, truth);
+      ObservedJoints o = observed_from(rest, truth);
+      for (int j : {rig::kSpine, rig::kChest, kUpperChest, kNeck, kHeadJoint}) o[j] = seen.position[j];
+      Result<rig::Pose> pose = retarget_frame(rest, o, {});
+      ASSERT_TRUE(pose) << pose.status().to_string();
+      const rig::PosedSkeleton posed = rig::forward_kinematics(rest_pos, *pose);
+      for (int j = 0; j < kRigJointCount; ++j) {
+        if (j == 21 || j == 22) continue;  // thumbs: not used for the hand's roll
+        EXPECT_LT(((posed.position[j] - posed.position[kPelvis]) -
+                   (seen.position[j] - seen.position[kPelvis])).norm(), 1e-9)
+            << rig::joint_name(j) << " trial " << trial;
+      }
+      ObservedJoints cmu = o;
+      cmu[rig::kSpine].reset();
+      Result<rig::Pose> p2 = retarget_frame(rest, cmu, {});
+      ASSERT_TRUE(p2);
+      const std::vector<rig::Pose> poses = {*p2};
+      const std::vector<ObservedJoints> frames = {cmu};
+      Result<BoneAngleStats> torso = torso_angle_errors(rest, poses, frames);
+      ASSERT_TRUE(torso);
+      EXPECT_EQ(torso->bones, 3);
+      EXPECT_LE(torso->max_deg, 1e-6) << "trial " << trial;
     }
   }
 }
@@ -240,7 +278,8 @@ TEST(Retarget, ScaleAndOffsetOfTheObservationDoNotMatter) {
     const ObservedJoints o = observed_from(rest, random_pose(rng));
     ObservedJoints small = o;
     const Vector3d offset(rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-5, 5));
-    for (auto& p : small) p = 0.5 * *p + offset;
+    for (auto& p : small)
+      if (p) p = 0.5 * *p + offset;
     Result<rig::Pose> a = retarget_frame(rest, o, {});
     Result<rig::Pose> b = retarget_frame(rest, small, {});
     ASSERT_TRUE(a && b);
@@ -278,7 +317,7 @@ std::vector<ObservedJoints> arm_sequence(const rig::Skeleton& rest, int frames) 
     p.local[13] = Quaterniond(Eigen::AngleAxisd(110 * kDeg * bend, hinge));
     ObservedJoints o = observed_from(rest, p);
     for (auto& q : o)
-      *q += Vector3d(rng.uniform(-0.003, 0.003), rng.uniform(-0.003, 0.003),
+      if (q) *q += Vector3d(rng.uniform(-0.003, 0.003), rng.uniform(-0.003, 0.003),
                      rng.uniform(-0.003, 0.003));
     seq.push_back(o);
   }

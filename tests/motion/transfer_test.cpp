@@ -1,7 +1,8 @@
 // Motion transfer end to end: a synthetic clip (generated poses of the synthetic human: their
-// posed joints are the observation) always; with ../shared, the CMU BVH clips and the squat
-// video (the bound: limb bones within 5 deg mean, 15 deg at the 95th percentile of the
-// source's); the CLI's happy path and bad inputs.
+// posed joints are the observation) always; with ../shared, the CMU BVH clips (limb and torso
+// bones within 3 deg mean of the clip's own joints) and the squat video (limb and torso bones,
+// each within 5 deg mean, 15 deg at the 95th percentile of the world landmarks'); the CLI's happy
+// path and bad inputs.
 #include "splatrig/motion/transfer.h"
 
 #include <gtest/gtest.h>
@@ -93,7 +94,7 @@ TEST(Transfer, GeneratedClipIsFollowed) {
     EXPECT_LT((p->root_translation - r->poses[k].root_translation).norm(), 1e-12);
   }
   const std::string sk = skeletons_json(rest, src, *r);
-  EXPECT_NE(sk.find("\"format\": \"splatrig.skeletons/1\""), std::string::npos);
+  EXPECT_NE(sk.find("\"format\": \"splatrig.skeletons/2\""), std::string::npos);
 }
 
 TEST(Transfer, CmuClipsFollowTheirBvh) {
@@ -109,12 +110,18 @@ TEST(Transfer, CmuClipsFollowTheirBvh) {
     ASSERT_TRUE(f) << f.status().to_string();
     Result<TransferResult> r = transfer(rest, *f, RetargetOptions{});
     ASSERT_TRUE(r) << r.status().to_string();
-    std::printf("  %-11s %4zu frames: limb bones mean %.3f deg, p95 %.3f deg, max %.3f deg\n", name,
+    std::printf("  %-11s %4zu frames: limb bones mean %.3f deg, p95 %.3f deg, max %.3f deg; torso mean %.3f, p95 %.3f, max %.3f deg (%d)\n", name,
                 r->motion.frames.size(), r->limb_error.mean_deg, r->limb_error.p95_deg,
-                r->limb_error.max_deg);
-    EXPECT_LE(r->limb_error.mean_deg, 5.0) << name;
+                r->limb_error.max_deg, r->torso_error.mean_deg, r->torso_error.p95_deg, r->torso_error.max_deg, r->torso_error.bones);
+    // Limbs and the torso's bones against the clip's own joints after its FK: within 3 deg on
+    // average (the bound), through the clip's own spine chain (chest, upper chest, neck, head).
+    for (int id : {rig::kChest, rig::kUpperChest, rig::kNeck, rig::kHeadJoint})
+      EXPECT_GE(map->joint[static_cast<std::size_t>(id)], 0) << name << " " << rig::joint_name(id);
+    EXPECT_LE(r->limb_error.mean_deg, 3.0) << name;
     EXPECT_LE(r->limb_error.p95_deg, 15.0) << name;
     EXPECT_GT(r->limb_error.bones, 0);
+    EXPECT_LE(r->torso_error.mean_deg, 3.0) << name;
+    EXPECT_EQ(r->torso_error.bones, 3 * static_cast<int>(f->frames.size())) << name;
   }
 }
 
@@ -129,11 +136,15 @@ TEST(Transfer, SquatVideoFollowsTheWorldLandmarks) {
   const SourceFrames src = frames_from_track(*track);
   Result<TransferResult> r = transfer(synthetic_rest(), src, RetargetOptions{});
   ASSERT_TRUE(r) << r.status().to_string();
-  std::printf("  squat clip %zu frames: limb bones mean %.3f deg, p95 %.3f deg, max %.3f deg\n",
+  std::printf("  squat clip %zu frames: limb bones mean %.3f deg, p95 %.3f deg, max %.3f deg; torso mean %.3f, p95 %.3f, max %.3f deg (%d)\n",
               r->motion.frames.size(), r->limb_error.mean_deg, r->limb_error.p95_deg,
-              r->limb_error.max_deg);
+              r->limb_error.max_deg, r->torso_error.mean_deg, r->torso_error.p95_deg, r->torso_error.max_deg, r->torso_error.bones);
   EXPECT_LE(r->limb_error.mean_deg, 5.0);
   EXPECT_LE(r->limb_error.p95_deg, 15.0);
+  // The torso's bones against the landmarks' chord (pelvis -> chest -> neck) and head point.
+  EXPECT_LE(r->torso_error.mean_deg, 5.0);
+  EXPECT_LE(r->torso_error.p95_deg, 15.0);
+  EXPECT_EQ(r->torso_error.bones, 3 * static_cast<int>(src.frames.size()));
   // The squat is there: the knees bend (thigh-shin angle) by more than 60 deg at the deepest frame.
   double deepest = 0;
   for (const ObservedJoints& f : src.frames) {

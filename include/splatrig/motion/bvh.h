@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "splatrig/core/status.h"
+#include "splatrig/rig/skeleton.h"
 
 namespace splatrig::motion {
 
@@ -84,10 +85,16 @@ Result<BvhClip> read_bvh(const std::string& path);
 // (MakeHuman exports write ~0 there).
 std::vector<Eigen::Vector3d> bvh_world_positions(const BvhClip& clip, int frame);
 
-// The BVH joint standing for each MediaPipe landmark 0..32, or -1.
+// The BVH joint standing for each rig joint, or -1: MediaPipe's landmarks 0..32, and of the
+// rig's own joints the spine chain and head (spine 35, chest 36, upper chest 37, neck 34, head
+// 38). The pelvis (33) is never mapped (the rig's pelvis is the hips' midpoint), nor are the
+// clavicles (39, 40: the skeletons that have them disagree on where they start).
 struct BvhMapping {
-  std::array<int, 33> joint{};  // BVH joint index (never an End Site) or -1
+  std::array<int, rig::kRigJointCount> joint{};  // BVH joint index (never an End Site) or -1
 };
+
+// Positions by rig joint id (landmarks 0..32, mapped spine joints 34..38), nullopt where unmapped.
+using MappedPositions = std::array<std::optional<Eigen::Vector3d>, rig::kRigJointCount>;
 
 // Maps BVH joints to MediaPipe ids. Built-in name tables cover CMU (LeftUpLeg, LeftLeg, LeftFoot,
 // LeftToeBase, LeftArm, LeftForeArm, LeftHand, LFingers/LeftFingerBase, Head), the CMU variant
@@ -96,12 +103,21 @@ struct BvhMapping {
 // (any "prefix:" such as "mixamorig:" is ignored), MakeHuman (upperleg01.L, lowerleg01.L, foot.L,
 // toe1-1.L, upperarm01.L, lowerarm01.L, wrist.L, finger*-*.L, head, eye.L) and SMPL-like L_Hip...
 // Names compare case-insensitively, ignoring '_', '-', '.', ' '. The heels (29, 30) and most face
-// points have no BVH joint and stay -1.
+// points have no BVH joint and stay -1. The spine chain is read by the skeleton's convention, told
+// by a name only it has: Mixamo (Spine, Spine1, Spine2, Neck, Head), VRM humanoid (spine, chest,
+// upperChest, neck, head), SMPL (Spine1..3, Neck, Head), CMU's ASF names (chest = upperback,
+// upper chest = thorax, neck = lowerneck, head) and BVH exports (LowerBack, Spine, Spine1, Neck,
+// Neck1, Head: chest = Spine, upper chest = Spine1, neck = Neck1; or lowerback, Chest, Chest2,
+// lowerneck, Neck, Head: chest = Chest, upper chest = Chest2), MakeHuman (chest = spine02, upper
+// chest = spine01, neck01, head). The rig's spine joint moves rigidly with the pelvis, so only a
+// skeleton whose lowest spine joint does (Mixamo, VRM, SMPL) maps it; the upper chest is the
+// clavicles' parent, as in the rig.
 //
 // user_map_json_path (optional, "" for none): {"format": "splatrig.bvh_map/1", "joints":
-// {"left_hip": "MyLeftThigh", "left_heel": null, ...}} — MediaPipe joint names to BVH joint
-// names (exact, else compared as above), null to leave a landmark unmapped; it overrides the
-// built-in guess. Its errors: kUnreadable (cannot read), kBadFormat naming the file and key.
+// {"left_hip": "MyLeftThigh", "left_heel": null, "chest": "Torso2", ...}} — MediaPipe joint
+// names, or the spine chain's (spine, chest, upper_chest, neck, head, or their VRM / Mixamo
+// names), to BVH joint names (exact, else compared as above), null to leave one unmapped; it
+// overrides the built-in guess. Its errors: kUnreadable (cannot read), kBadFormat naming the file and key.
 //
 // The core joints (shoulders, elbows, wrists 11-16; hips, knees, ankles 23-28) must all be
 // mapped, else kBadFormat naming the missing MediaPipe joints and the unrecognised BVH joints,
@@ -116,7 +132,6 @@ Result<BvhMapping> map_named_joints(std::span<const std::string> names,
                                     const std::string& user_map_json_path);
 
 // The mapped joints' world positions at frame (file frame and units); nullopt where unmapped.
-std::array<std::optional<Eigen::Vector3d>, 33> bvh_landmarks(const BvhClip& clip,
-                                                             const BvhMapping& mapping, int frame);
+MappedPositions bvh_landmarks(const BvhClip& clip, const BvhMapping& mapping, int frame);
 
 }  // namespace splatrig::motion

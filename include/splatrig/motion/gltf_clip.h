@@ -88,7 +88,7 @@ Result<BvhMapping> map_gltf_joints(const GltfClip& clip,
                                    const std::string& user_map_json_path = "");
 
 // The mapped joints' world positions; nullopt where unmapped.
-std::array<std::optional<Eigen::Vector3d>, 33> gltf_landmarks(
+MappedPositions gltf_landmarks(
     const GltfClip& clip, const BvhMapping& mapping, std::span<const Eigen::Matrix4d> world);
 
 // One line per animation for `info`: name, channels, keys, duration.

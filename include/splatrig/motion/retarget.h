@@ -8,9 +8,10 @@
 //
 // How each joint's world rotation W_j is chosen (the bones a joint carries, see bone_carrier()):
 //   pelvis 33  the rotation taking the rest (hip line 24->23, chord pelvis -> shoulders'
-//              midpoint) to the observed pair; the two are fitted symmetrically (frames built
-//              from their bisectors), so yaw and lean are both recovered and an observed
-//              hip/chord angle that differs from the rig's splits its error between them.
+//              midpoint; a clip's own lowest spine joint instead of the chord where it has one)
+//              to the observed pair; the two are fitted symmetrically (frames built from their
+//              bisectors), so yaw and lean are both recovered and an observed hip/chord angle
+//              that differs from the rig's splits its error between them.
 //   upper chest 37  the shoulder line 12->11 exactly, rolled about it by the chord (the
 //              shortest arc after the pelvis without a chord). With `spine`, the turn from the
 //              pelvis to it is spread evenly over spine 35, chest 36 and upper chest 37 (1/3,
@@ -18,10 +19,22 @@
 //              pelvis so that the posed shoulders' midpoint lies on the observed chord: a bend,
 //              lean or twist of the trunk bends the chain. Without (a rig whose torso is one
 //              rigid bone), spine and chest keep the pelvis's rotation.
+//   a clip's chain  with `spine` and observed spine-chain joints (a BVH or glTF skeleton's own
+//              spine, chest, upper chest, neck, head; bvh.h), the upper chest fits the shoulder
+//              line and its upper chest -> neck direction symmetrically; the spread above is the
+//              first guess, and then each run of rig joints between two consecutive observed
+//              chain points turns together (a shortest arc) so that the posed direction between
+//              the points is the observed one. From the pelvis (not turned: it has its fit) the
+//              joints above turn so that the upper point lands on the observed ray. A clip whose
+//              skeleton is the rig's own is then reproduced exactly, and for any skeleton the
+//              torso's bones (torso_angle_errors) point as observed.
 //   head 38    the ear line 8->7 exactly, rolled so that the ears->nose direction matches.
-//   neck 34    with `spine`, half way (slerp) from the upper chest to the head; without, the
-//              shoulder line exactly, rolled so that the shoulders' midpoint -> nose direction
-//              matches (the tree set's neck -> nose bone).
+//   neck 34    with `spine`, half way (slerp) from the upper chest to the head, then turned so
+//              that the neck -> head bone points at the observed head (a clip's head joint, else
+//              3/4 of the ears' midpoint + 1/4 nose) from the observed neck (a clip's, else the
+//              shoulders' midpoint); without `spine`, the shoulder line exactly, rolled so that
+//              the shoulders' midpoint -> nose direction matches (the tree set's neck -> nose
+//              bone).
 //   clavicles 39/40 and the nose 0 keep their parent's rotation.
 //   shoulders 11/12, hips 23/24 (the upper arm 11->13, the thigh 23->25): the bone's direction
 //              exactly; its ROLL is chosen from the bend plane of the limb (upper arm + forearm,
@@ -67,9 +80,12 @@
 
 namespace splatrig::motion {
 
-// Observed positions of the 33 MediaPipe joints, by id, in the rig's axes convention (+y up, +z
-// the person's facing direction, +x the person's left), any units and origin; nullopt = not seen.
-using ObservedJoints = std::array<std::optional<Eigen::Vector3d>, rig::kMediaPipeJointCount>;
+// Observed positions by rig joint id, in the rig's axes convention (+y up, +z the person's facing
+// direction, +x the person's left), any units and origin; nullopt = not seen: the 33 MediaPipe
+// landmarks (a video gives only these), and a clip's own spine chain (spine 35, chest 36, upper
+// chest 37, neck 34, head 38) where its skeleton has one. The pelvis (33) and clavicles (39, 40)
+// are ignored: the pelvis is always the hips' midpoint.
+using ObservedJoints = std::array<std::optional<Eigen::Vector3d>, rig::kRigJointCount>;
 
 enum class RotationSmoothing {
   kNone,           // the default: every frame is retargeted on its own
@@ -140,6 +156,16 @@ BoneAngleStats bone_angle_errors(const rig::Skeleton& rest, const rig::Pose& pos
 Result<BoneAngleStats> bone_angle_errors(const rig::Skeleton& rest,
                                          std::span<const rig::Pose> poses,
                                          std::span<const ObservedJoints> observed);
+
+// The same for the torso's bones: pelvis -> chest (33 -> 36), chest -> neck (36 -> 34) and
+// neck -> head (34 -> 38), the rig's posed joints against the source's points: the hips'
+// midpoint; the chest where a clip maps one, else a point of the chord from the hips' midpoint to
+// the shoulders' (a video sees no spine: both trunk bones are measured against the chord); the
+// neck where mapped, else the shoulders' midpoint; the head where mapped, else 3/4 of the ears'
+// midpoint plus 1/4 of the nose. usage_error as bone_angle_errors.
+Result<BoneAngleStats> torso_angle_errors(const rig::Skeleton& rest,
+                                          std::span<const rig::Pose> poses,
+                                          std::span<const ObservedJoints> observed);
 
 // MediaPipe BlazePose world landmarks (metres, origin at the hips' centre, +x towards image
 // right, +y DOWN, +z AWAY from the camera) to the rig's axes, for a person facing the camera: the

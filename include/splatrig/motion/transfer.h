@@ -49,6 +49,7 @@ struct TransferResult {
   rig::Motion motion;            // times, filled flags and source carried over
   std::vector<rig::Pose> poses;  // per frame
   BoneAngleStats limb_error;     // all frames pooled: rig limb bones vs the source's
+  BoneAngleStats torso_error;    // the same for the torso's bones (torso_angle_errors)
 };
 
 // Retargets every frame onto the rig's rest skeleton. keep_feet_on_floor: each frame's root
@@ -57,9 +58,10 @@ struct TransferResult {
 Result<TransferResult> transfer(const rig::Skeleton& rest, const SourceFrames& source,
                                 const RetargetOptions& options, bool keep_feet_on_floor = true);
 
-// {"format": "splatrig.skeletons/1", "fps", "source", "frames": [{"t", "filled", "joints":
+// {"format": "splatrig.skeletons/2", "fps", "source", "frames": [{"t", "filled", "joints":
 // [[x, y, z] × 41 (ids 0..40: the rig's posed joints, rig frame)], "source_joints": [[x, y, z]
-// or null × 33 (the observation, rig axes, its own units)]}]}, for checking a transfer.
+// or null × 41 (the observation by rig id: landmarks, a clip's spine chain; rig axes, its own
+// units)]}]}, for checking a transfer.
 std::string skeletons_json(const rig::Skeleton& rest, const SourceFrames& source,
                            const TransferResult& result);
 
