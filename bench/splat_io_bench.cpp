@@ -1,5 +1,6 @@
-// Decode / encode throughput of the compressed .ply and .splat formats, 1M Gaussians, from and
-// to memory (decoders read a byte buffer; encoders write to /dev/null), single-threaded.
+// Decode / encode throughput of the compressed .ply, .splat and glTF (KHR_gaussian_splatting GLB)
+// formats, 1M Gaussians, from and to memory (decoders read a byte buffer; encoders write to
+// /dev/null), single-threaded.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -8,6 +9,7 @@
 
 #include "splatrig/core/synthetic_cloud.h"
 #include "splatrig/io/compressed_ply.h"
+#include "splatrig/io/gltf_splats.h"
 #include "splatrig/io/ply_header.h"
 #include "splatrig/io/splat_format.h"
 
@@ -96,5 +98,32 @@ void BM_SplatEncode(benchmark::State& state) {
   encode_bench(state, io::write_splat, cloud(0), kCount * io::kSplatRecordBytes);
 }
 BENCHMARK(BM_SplatEncode)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+Status write_glb(const GaussianCloud& c, std::FILE* f) { return io::write_gltf_splats(c, f, true); }
+
+const std::vector<std::byte>& glb_file(int sh_degree) {
+  static const auto sh0 = encode(write_glb, cloud(0));
+  static const auto sh3 = encode(write_glb, cloud(3));
+  return sh_degree == 0 ? sh0 : sh3;
+}
+
+// Arg: SH degree (0 or 3). tinygltf parses the JSON and copies the binary chunk, then every
+// accessor is checked and decoded.
+void BM_GlbDecode(benchmark::State& state) {
+  const auto& bytes = glb_file(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    auto c = io::read_gltf_splats(bytes, "bench.glb", "");
+    if (!c) state.SkipWithError(c.status().to_string().c_str());
+    benchmark::DoNotOptimize(c->pos.data());
+  }
+  report(state, bytes.size());
+}
+BENCHMARK(BM_GlbDecode)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_GlbEncode(benchmark::State& state) {
+  const int degree = static_cast<int>(state.range(0));
+  encode_bench(state, write_glb, cloud(degree), glb_file(degree).size());
+}
+BENCHMARK(BM_GlbEncode)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -86,7 +86,7 @@ void add_align_command(CLI::App& app, Action& run) {
       "with the skeleton's joints 19, 20 (index knuckles) and 31, 32 (foot index), solve the "
       "least-squares similarity (scale, rotation, translation) and write the transformed avatar. "
       "Prints each landmark's residual after the fit (--json: as JSON).");
-  sub->add_option("AVATAR", args->avatar, "Input splat file (.ply, .compressed.ply, .splat)")
+  sub->add_option("AVATAR", args->avatar, "Input splat file (.ply, .compressed.ply, .splat, .glb, .gltf)")
       ->required();
   sub->add_option("SKELETON", args->skeleton,
                   "Skeleton JSON (splatrig.skeleton/1 or the paper's plain form)")

@@ -171,7 +171,7 @@ void add_bind_command(CLI::App& app, Action& run) {
       "rig.json, and segmentation.png (a front render, one colour per bone, unbound grey) with "
       "its side and back views and contact.png. Prints Gaussians per bone and the unbound "
       "count (--json: as JSON).");
-  sub->add_option("AVATAR", args->avatar, "Input splat file (.ply, .compressed.ply, .splat)")
+  sub->add_option("AVATAR", args->avatar, "Input splat file (.ply, .compressed.ply, .splat, .glb, .gltf)")
       ->required();
   sub->add_option("SKELETON", args->skeleton,
                   "Skeleton JSON (splatrig.skeleton/1 or the paper's plain form)")

@@ -30,7 +30,8 @@ void add_convert_command(CLI::App& app, Action& run) {
   auto args = std::make_shared<ConvertArgs>();
   CLI::App* sub = app.add_subcommand(
       "convert", "Convert between splat formats, chosen by extension: .ply (INRIA), "
-                 ".compressed.ply (PlayCanvas, lossy), .splat (SH above degree 0 dropped).");
+                 ".compressed.ply (PlayCanvas, lossy), .splat (SH above degree 0 dropped), "
+                 ".glb / .gltf (glTF KHR_gaussian_splatting, float32).");
   sub->add_option("IN", args->input, "Input splat file")->required();
   sub->add_option("OUT", args->output, "Output splat file (written atomically)")->required();
   sub->footer(kExitCodeHelp);

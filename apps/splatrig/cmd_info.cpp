@@ -18,7 +18,7 @@ struct InfoArgs {
   bool json = false;
 };
 
-// A .glb/.gltf motion clip: its animations (GLB splats are not read yet).
+// A .glb/.gltf motion clip (no splats in it): its animations.
 int info_gltf_clip(const InfoArgs& a) {
   Result<motion::GltfClip> clip = motion::read_gltf_clip(a.input);
   if (!clip) return report(clip.status());
@@ -45,9 +45,12 @@ int info_gltf_clip(const InfoArgs& a) {
 }
 
 int run_info(const InfoArgs& a) {
-  if (const std::string e = io::lower_extension(a.input); e == ".glb" || e == ".gltf")
-    return info_gltf_clip(a);
+  const std::string file_ext = io::lower_extension(a.input);
+  const bool gltf = file_ext == ".glb" || file_ext == ".gltf";
   Result<io::LoadedSplats> loaded = io::read_splat_file(a.input);
+  // A glTF file without splat primitives is a motion clip.
+  if (!loaded && gltf && loaded.status().message().rfind("no splats", 0) == 0)
+    return info_gltf_clip(a);
   if (!loaded) return report(loaded.status());
   const GaussianCloud& c = loaded->cloud;
   const io::SplatFileInfo& info = loaded->info;
@@ -110,6 +113,9 @@ int run_info(const InfoArgs& a) {
     flush_rest();
     std::printf("properties:    %zu: %s\n", info.properties.size(), props.c_str());
   }
+  if (gltf)  // splats and animations in one file (an exported avatar): list the animations too
+    if (Result<motion::GltfClip> clip = motion::read_gltf_clip(a.input); clip)
+      std::printf("%s", motion::describe_gltf_clip(*clip).c_str());
   return kExitOk;
 }
 
@@ -120,10 +126,12 @@ void add_info_command(CLI::App& app, Action& run) {
   CLI::App* sub = app.add_subcommand(
       "info",
       "Print what a splat file holds: count, SH degree, bounds, extent, properties; for a glTF "
-      "motion clip (.glb, .gltf) its nodes, joints and animations (name, channels, key times, "
-      "duration), the names `transfer --animation` takes.");
+      "file (.glb, .gltf) its KHR_gaussian_splatting splats, or for a glTF motion clip its nodes, "
+      "joints and animations (name, channels, key times, duration), the names `transfer "
+      "--animation` takes.");
   sub->add_option("FILE", args->input,
-                  "Splat file (.ply, .compressed.ply, .splat) or glTF clip (.glb, .gltf)")
+                  "Splat file (.ply, .compressed.ply, .splat, .glb, .gltf) or glTF clip (.glb, "
+                  ".gltf)")
       ->required();
   sub->add_flag("--json", args->json, "Print JSON (\"format\": \"splatrig.info/1\") instead");
   sub->footer(kExitCodeHelp);

@@ -175,7 +175,7 @@ void add_render_command(CLI::App& app, Action& run) {
       "avatar automatically (a named --view, or an orbit by --yaw/--pitch around the middle of "
       "its 1-99 % bounds, outlier floaters ignored), or comes from a camera JSON (ours or an INRIA "
       "cameras.json entry).");
-  sub->add_option("AVATAR", args->input, "Input splat file (.ply, .compressed.ply, .splat)")
+  sub->add_option("AVATAR", args->input, "Input splat file (.ply, .compressed.ply, .splat, .glb, .gltf)")
       ->required();
   sub->add_option("-o,--output", args->output, "Output image, .png or .jpg (written atomically)")
       ->required();

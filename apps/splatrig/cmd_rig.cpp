@@ -200,7 +200,7 @@ void add_rig_command(CLI::App& app, Action& run) {
       "transform, segmentation.png) plus report/: every view with its landmarks, the skeleton "
       "over front and side renders, the segmentation, report.html and rig_report.json. No "
       "person in any view: exit 6 and no rig, the views go to RIG_DIR.report/.");
-  sub->add_option("AVATAR", args->avatar, "Input splat file (.ply, .compressed.ply, .splat)")
+  sub->add_option("AVATAR", args->avatar, "Input splat file (.ply, .compressed.ply, .splat, .glb, .gltf)")
       ->required();
   sub->add_option("-o,--output", args->output,
                   "Rig directory to write (created; an existing rig in it is replaced; any other "

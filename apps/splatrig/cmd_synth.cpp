@@ -83,7 +83,7 @@ void add_synth_command(CLI::App& app, Action& run) {
       "--shape ellipsoid, a person-sized ellipsoid of random Gaussians (for benchmarks and "
       "fuzz seeds). The same options always give the same bytes.");
   sub->add_option("OUT", args->positional_output,
-                  "Output splat file (.ply, .compressed.ply, .splat)");
+                  "Output splat file (.ply, .compressed.ply, .splat, .glb, .gltf)");
   sub->add_option("-o,--output", args->output, "Output splat file (instead of OUT)");
   sub->add_option("--shape", args->shape, "human (default) or ellipsoid")
       ->check(CLI::IsMember({"human", "ellipsoid"}));

@@ -95,7 +95,7 @@ void add_turntable_command(CLI::App& app, Action& run) {
       "centre and extent) to an animated GIF (one palette, loops forever), an H.264 MP4, or a "
       "directory of PNG frames. Frames are encoded as they are rendered, never all kept in "
       "memory.");
-  sub->add_option("AVATAR", args->input, "Input splat file (.ply, .compressed.ply, .splat)")
+  sub->add_option("AVATAR", args->input, "Input splat file (.ply, .compressed.ply, .splat, .glb, .gltf)")
       ->required();
   sub->add_option("-o,--output", args->output,
                   "spin.gif, spin.mp4, or a directory (frames/ or a path without extension) "

@@ -1,7 +1,10 @@
 #include "splatrig/io/splat_file.h"
 
 #include "splatrig/io/compressed_ply.h"
+#include <filesystem>
+
 #include "splatrig/io/file_bytes.h"
+#include "splatrig/io/gltf_splats.h"
 #include "splatrig/io/inria_ply.h"
 #include "splatrig/io/ply_header.h"
 #include "splatrig/io/splat_format.h"
@@ -13,6 +16,7 @@ const char* splat_format_name(SplatFormat format) {
     case SplatFormat::kInriaPly: return "INRIA 3DGS ply";
     case SplatFormat::kCompressedPly: return "PlayCanvas compressed ply";
     case SplatFormat::kSplat: return "antimatter15 splat";
+    case SplatFormat::kGltf: return "glTF KHR_gaussian_splatting";
   }
   return "?";
 }
@@ -45,7 +49,8 @@ Result<LoadedSplats> read_ply_bytes(std::span<const std::byte> bytes) {
 
 }  // namespace
 
-Result<LoadedSplats> read_splat_bytes(std::span<const std::byte> bytes, const std::string& name) {
+Result<LoadedSplats> read_splat_bytes(std::span<const std::byte> bytes, const std::string& name,
+                                      const std::string& base_dir) {
   const std::string ext = lower_extension(name);
   Result<LoadedSplats> r = [&]() -> Result<LoadedSplats> {
     if (ext == ".ply") return read_ply_bytes(bytes);
@@ -60,8 +65,16 @@ Result<LoadedSplats> read_splat_bytes(std::span<const std::byte> bytes, const st
       out.info.format = SplatFormat::kSplat;
       return out;
     }
+    if (ext == ".glb" || ext == ".gltf") {
+      LoadedSplats out;
+      Result<GaussianCloud> cloud = read_gltf_splats(bytes, name, base_dir, &out.info.warnings);
+      if (!cloud) return cloud.status();
+      out.cloud = std::move(cloud).value();
+      out.info.format = SplatFormat::kGltf;
+      return out;
+    }
     return format_error("unknown splat file extension '" + ext +
-                        "' (supported: .ply, .splat)");
+                        "' (supported: .ply, .splat, .glb, .gltf)");
   }();
   if (!r) return r.status().with_file(name);
   r->info.file_bytes = bytes.size();
@@ -72,19 +85,23 @@ Result<LoadedSplats> read_splat_bytes(std::span<const std::byte> bytes, const st
 Result<LoadedSplats> read_splat_file(const std::string& path) {
   Result<FileBytes> file = FileBytes::open(path);
   if (!file) return file.status();
-  return read_splat_bytes(file->bytes(), path);
+  std::error_code ec;
+  std::string dir = std::filesystem::absolute(path, ec).parent_path().string();
+  if (ec) dir.clear();
+  return read_splat_bytes(file->bytes(), path, dir);
 }
 
 Status write_splat_file(const GaussianCloud& cloud, const std::string& path) {
   const std::string ext = lower_extension(path);
-  if (ext != ".ply" && ext != ".splat")
-    return usage_error("cannot write '" + ext + "' files (supported: .ply, .splat)")
+  if (ext != ".ply" && ext != ".splat" && ext != ".glb" && ext != ".gltf")
+    return usage_error("cannot write '" + ext + "' files (supported: .ply, .splat, .glb, .gltf)")
         .with_file(path);
   if (Status s = cloud.validate(); !s) return std::move(s).with_file(path);
   const bool compressed = path.size() >= 15 && lower_extension(path.substr(0, path.size() - 4)) ==
                                                   ".compressed";
   return write_file_atomic(path, [&](std::FILE* out) {
     if (ext == ".splat") return write_splat(cloud, out);
+    if (ext == ".glb" || ext == ".gltf") return write_gltf_splats(cloud, out, ext == ".glb");
     return compressed ? write_compressed_ply(cloud, out) : write_inria_ply(cloud, out);
   });
 }

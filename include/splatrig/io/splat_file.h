@@ -16,6 +16,7 @@ enum class SplatFormat {
   kInriaPly,       // INRIA 3DGS .ply (x y z [nx ny nz] f_dc_* f_rest_* opacity scale_* rot_*)
   kCompressedPly,  // PlayCanvas / SuperSplat compressed .ply (read only)
   kSplat,          // antimatter15 .splat, 32 bytes per Gaussian
+  kGltf,           // glTF 2.0 .glb / .gltf with KHR_gaussian_splatting (gltf_splats.h)
 };
 const char* splat_format_name(SplatFormat format);
 
@@ -33,15 +34,20 @@ struct LoadedSplats {
 };
 
 // Reads any supported file. `.ply` → INRIA or compressed by the header's content; `.splat` →
-// antimatter15 (rejected if the content is a PLY, or not a whole number of 32-byte records).
+// antimatter15 (rejected if the content is a PLY, or not a whole number of 32-byte records);
+// `.glb` / `.gltf` → KHR_gaussian_splatting primitives (a .gltf's external buffers are read from
+// beside it).
 // Every error names the file and, where known, the byte offset or header line.
 Result<LoadedSplats> read_splat_file(const std::string& path);
 
-// The same, from bytes in memory; `name` is used in messages and for the extension.
-Result<LoadedSplats> read_splat_bytes(std::span<const std::byte> bytes, const std::string& name);
+// The same, from bytes in memory; `name` is used in messages and for the extension; base_dir:
+// where a .gltf's external buffers may be read ("" for none).
+Result<LoadedSplats> read_splat_bytes(std::span<const std::byte> bytes, const std::string& name,
+                                      const std::string& base_dir = "");
 
 // Writes by extension: `.ply` → INRIA binary little-endian, `.compressed.ply` → PlayCanvas
-// compressed (lossy), `.splat` → antimatter15 (SH bands above 0 dropped).
+// compressed (lossy), `.splat` → antimatter15 (SH bands above 0 dropped), `.glb` / `.gltf` →
+// KHR_gaussian_splatting (the .gltf with its buffer embedded).
 // All or nothing (temporary file + rename).
 Status write_splat_file(const GaussianCloud& cloud, const std::string& path);
 

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "splatrig/core/status.h"
+#include "splatrig/io/gltf_document.h"
 #include "splatrig/motion/bvh.h"
 
 namespace splatrig::motion {
@@ -61,7 +62,7 @@ struct GltfClip {
 
 // Limits on untrusted input: files above kGltfMaxBytes, more nodes or keys than these are
 // refused before anything large is built.
-inline constexpr std::size_t kGltfMaxBytes = std::size_t{1} << 30;
+inline constexpr std::size_t kGltfMaxBytes = io::kGltfMaxBytes;
 inline constexpr std::size_t kGltfMaxNodes = 65536;
 inline constexpr std::size_t kGltfMaxKeys = std::size_t{1} << 24;
 

@@ -1,0 +1,171 @@
+// Safe glTF loading through tinygltf (gltf_document.h).
+#include "splatrig/io/gltf_document.h"
+
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+
+namespace splatrig::io {
+
+namespace {
+
+Status bad(const std::string& source, const std::string& message) {
+  return format_error(message).with_file(source);
+}
+
+// Images are never decoded: a clip needs none, and untrusted image bytes stay untouched.
+bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                const unsigned char*, int, void*) {
+  return true;
+}
+
+// External buffers: only files beside the .gltf (base_dir + a plain relative name).
+struct FsGuard {
+  std::string base_dir;
+};
+bool fs_exists(const std::string& path, void* user) {
+  const auto* g = static_cast<const FsGuard*>(user);
+  if (g->base_dir.empty() || path.rfind(g->base_dir + "/", 0) != 0) return false;
+  const std::string rest = path.substr(g->base_dir.size() + 1);
+  if (rest.empty() || rest.find("..") != std::string::npos || rest.front() == '/') return false;
+  std::error_code ec;
+  return std::filesystem::is_regular_file(path, ec);
+}
+std::string fs_expand(const std::string& path, void*) {
+  return path;
+}
+bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& path,
+             void* user) {
+  if (!fs_exists(path, user)) {
+    if (err) *err = "external file refused or missing: " + path;
+    return false;
+  }
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size > kGltfMaxBytes) return false;
+  std::ifstream f(path, std::ios::binary);
+  out->resize(static_cast<std::size_t>(size));
+  return static_cast<bool>(
+      f.read(reinterpret_cast<char*>(out->data()), static_cast<std::streamsize>(out->size())));
+}
+bool fs_write(std::string*, const std::string&, const std::vector<unsigned char>&, void*) {
+  return false;
+}
+
+std::uint32_t le32(std::span<const std::byte> b, std::size_t at) {
+  std::uint32_t v = 0;
+  for (std::size_t i = 0; i < 4; ++i) v |= std::to_integer<std::uint32_t>(b[at + i]) << (8 * i);
+  return v;
+}
+
+// The GLB container checked before tinygltf sees it (2.7 trusts the chunk lengths): header
+// "glTF", version 2, length = the file's; a JSON chunk, then at most a BIN chunk, all inside.
+Status check_glb(std::span<const std::byte> b, const std::string& source) {
+  if (b.size() < 20) return bad(source, "GLB: shorter than its 20-byte header");
+  if (le32(b, 4) != 2)
+    return bad(source, "GLB: version " + std::to_string(le32(b, 4)) + " (2 expected)");
+  if (le32(b, 8) != b.size())
+    return bad(source, "GLB: the header says " + std::to_string(le32(b, 8)) +
+                           " bytes, the file has " + std::to_string(b.size()));
+  const std::size_t json = le32(b, 12);
+  if (std::memcmp(b.data() + 16, "JSON", 4) != 0)
+    return bad(source, "GLB: the first chunk is not JSON");
+  if (json > b.size() - 20) return bad(source, "GLB: the JSON chunk runs past the end");
+  const std::size_t rest = b.size() - 20 - json;
+  if (rest == 0) return Status::ok();
+  if (rest < 8) return bad(source, "GLB: a truncated chunk after the JSON");
+  const std::size_t bin = le32(b, 20 + json);
+  if (std::memcmp(b.data() + 24 + json, "BIN\0", 4) != 0)
+    return bad(source, "GLB: the second chunk is not BIN");
+  if (bin != rest - 8) return bad(source, "GLB: the BIN chunk's length does not match the file");
+  return Status::ok();
+}
+
+}  // namespace
+
+Result<tinygltf::Model> load_gltf(std::span<const std::byte> bytes, const std::string& source,
+                                  const std::string& base_dir) {
+  if (bytes.size() > kGltfMaxBytes)
+    return bad(source, "larger than " + std::to_string(kGltfMaxBytes >> 20) + " MiB");
+  if (bytes.empty()) return bad(source, "empty file");
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(skip_image, nullptr);
+  FsGuard guard{base_dir};
+  loader.SetFsCallbacks({fs_exists, fs_expand, fs_read, fs_write, &guard});
+  tinygltf::Model model;
+  std::string err, warn;
+  const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
+  const auto size = static_cast<unsigned int>(bytes.size());
+  const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+  if (binary)
+    if (Status st = check_glb(bytes, source); !st) return st;
+  bool ok = false;
+  try {  // tinygltf 2.7 throws std::out_of_range on some dangling indices (a scene's node)
+    ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, size, base_dir)
+                : loader.LoadASCIIFromString(&model, &err, &warn,
+                                             reinterpret_cast<const char*>(data), size, base_dir);
+  } catch (const std::exception&) {
+    return bad(source, "glTF: an index points past its array");
+  }
+  if (!ok) {
+    std::string first = err.substr(0, err.find('\n'));
+    if (first.empty()) first = "not a readable glTF file";
+    for (char& c : first)
+      if (static_cast<unsigned char>(c) < 0x20) c = ' ';
+    return bad(source, "glTF: " + first.substr(0, 200));
+  }
+  return model;
+}
+
+Result<std::vector<float>> gltf_accessor_floats(const tinygltf::Model& m, int index,
+                                                int want, std::size_t max_count,
+                                                const std::string& what,
+                                                const std::string& source) {
+  if (index < 0 || static_cast<std::size_t>(index) >= m.accessors.size())
+    return bad(source, what + ": accessor " + std::to_string(index) + " does not exist");
+  const tinygltf::Accessor& a = m.accessors[static_cast<std::size_t>(index)];
+  const std::string name = what + " (accessor " + std::to_string(index) + ")";
+  if (a.sparse.isSparse) return bad(source, name + ": sparse accessors are not supported");
+  if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+    return bad(source, name + ": expected float components (5126), found " +
+                           std::to_string(a.componentType));
+  const int components = a.type == TINYGLTF_TYPE_SCALAR ? 1
+                         : a.type == TINYGLTF_TYPE_VEC2 ? 2
+                         : a.type == TINYGLTF_TYPE_VEC3 ? 3
+                         : a.type == TINYGLTF_TYPE_VEC4 ? 4
+                                                        : 0;
+  if (components != want)
+    return bad(source, name + ": expected " + std::to_string(want) + " components per element");
+  if (a.count == 0 || a.count > max_count)
+    return bad(source, name + ": " + std::to_string(a.count) + " elements (1 to " +
+                           std::to_string(max_count) + " allowed)");
+  if (a.bufferView < 0 || static_cast<std::size_t>(a.bufferView) >= m.bufferViews.size())
+    return bad(source, name + ": no buffer view");
+  const tinygltf::BufferView& v = m.bufferViews[static_cast<std::size_t>(a.bufferView)];
+  if (v.buffer < 0 || static_cast<std::size_t>(v.buffer) >= m.buffers.size())
+    return bad(source, name + ": its buffer view names no buffer");
+  const std::vector<unsigned char>& data = m.buffers[static_cast<std::size_t>(v.buffer)].data;
+  const std::size_t elem = sizeof(float) * static_cast<std::size_t>(want);
+  const std::size_t stride = v.byteStride == 0 ? elem : v.byteStride;
+  if (stride < elem) return bad(source, name + ": byte stride below the element size");
+  if (v.byteOffset > data.size() || v.byteLength > data.size() - v.byteOffset ||
+      a.byteOffset > v.byteLength || elem > v.byteLength - a.byteOffset ||
+      (a.count - 1) > (v.byteLength - a.byteOffset - elem) / stride)
+    return bad(source, name + ": reaches past the end of its buffer");
+  const std::size_t start = v.byteOffset + a.byteOffset;
+  std::vector<float> out(a.count * static_cast<std::size_t>(want));
+  if (stride == elem) {
+    std::memcpy(out.data(), data.data() + start, out.size() * sizeof(float));
+  } else {
+    for (std::size_t i = 0; i < a.count; ++i)
+      std::memcpy(out.data() + i * static_cast<std::size_t>(want), data.data() + start + i * stride,
+                  elem);
+  }
+  for (const float f : out)
+    if (!std::isfinite(f)) return bad(source, name + ": a value is not finite");
+  return out;
+}
+
+}  // namespace splatrig::io

@@ -1,0 +1,258 @@
+// KHR_gaussian_splatting glTF splats: GLB and .gltf round trips (positions, SH and scales
+// bit-exact, rotations normalised, opacities within float32's resolution of the sigmoid), the
+// file's shape (attribute names, extension object, COLOR_0), node transforms applied, and bad
+// files refused with one clear error each (every GLB prefix included).
+#include "splatrig/io/gltf_splats.h"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "splatrig/core/synthetic_cloud.h"
+#include "splatrig/io/splat_file.h"
+#include "test_support.h"
+
+namespace splatrig::io {
+namespace {
+
+using Json = nlohmann::json;
+
+GaussianCloud cloud(int sh_degree = 3, std::size_t n = 300) {
+  SyntheticCloudOptions o;
+  o.count = n;
+  o.sh_degree = sh_degree;
+  o.with_normals = false;
+  return make_synthetic_cloud(o);
+}
+
+std::vector<std::byte> encode(const GaussianCloud& c, bool binary) {
+  std::FILE* f = std::tmpfile();
+  EXPECT_TRUE(f);
+  Status s = write_gltf_splats(c, f, binary);
+  EXPECT_TRUE(s) << s.to_string();
+  std::vector<std::byte> bytes(static_cast<std::size_t>(std::ftell(f)));
+  std::rewind(f);
+  EXPECT_EQ(std::fread(bytes.data(), 1, bytes.size(), f), bytes.size());
+  std::fclose(f);
+  return bytes;
+}
+
+std::vector<std::byte> bytes_of(const std::string& s) {
+  std::vector<std::byte> b(s.size());
+  std::memcpy(b.data(), s.data(), s.size());
+  return b;
+}
+std::string text_of(const std::vector<std::byte>& b) {
+  return std::string(reinterpret_cast<const char*>(b.data()), b.size());
+}
+
+std::uint32_t ulps(float a, float b) {
+  const auto ia = std::bit_cast<std::int32_t>(a), ib = std::bit_cast<std::int32_t>(b);
+  return static_cast<std::uint32_t>(ia > ib ? ia - ib : ib - ia);
+}
+
+void expect_round_trip(const GaussianCloud& in, const GaussianCloud& out) {
+  ASSERT_EQ(out.size(), in.size());
+  ASSERT_EQ(out.sh_degree, in.sh_degree);
+  EXPECT_EQ(out.pos, in.pos);
+  EXPECT_EQ(out.sh_dc, in.sh_dc);
+  EXPECT_EQ(out.sh_rest, in.sh_rest);
+  std::uint32_t scale_ulps = 0;
+  double worst_opacity = 0, worst_rotation = 0;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    for (std::size_t a = 0; a < 3; ++a)
+      scale_ulps = std::max(scale_ulps, ulps(in.log_scale[3 * i + a], out.log_scale[3 * i + a]));
+    worst_opacity = std::max<double>(
+        worst_opacity, std::abs(sigmoid(in.opacity_logit[i]) - sigmoid(out.opacity_logit[i])));
+    const auto q = unit_quat_of(in, i);
+    for (std::size_t a = 0; a < 4; ++a)
+      worst_rotation = std::max<double>(worst_rotation, std::abs(q[a] - out.quat_wxyz[4 * i + a]));
+  }
+  std::printf("  round trip: log-scale within %u ulp, opacity within %.2g, rotation within %.2g\n",
+              scale_ulps, worst_opacity, worst_rotation);
+  EXPECT_LE(scale_ulps, 2u);
+  EXPECT_LE(worst_opacity, 1.2e-7);  // one float32 step of a value below 1
+  EXPECT_LE(worst_rotation, 2e-7);
+}
+
+TEST(GltfSplats, GlbAndGltfRoundTripEverySHDegree) {
+  for (int degree = 0; degree <= 3; ++degree) {
+    const GaussianCloud in = cloud(degree);
+    for (const bool binary : {true, false}) {
+      const std::vector<std::byte> bytes = encode(in, binary);
+      EXPECT_EQ(binary, std::memcmp(bytes.data(), "glTF", 4) == 0);
+      Result<GaussianCloud> out = read_gltf_splats(bytes, binary ? "a.glb" : "a.gltf", "");
+      ASSERT_TRUE(out) << out.status().to_string();
+      expect_round_trip(in, *out);
+    }
+  }
+}
+
+TEST(GltfSplats, FileFollowsTheExtension) {
+  const GaussianCloud in = cloud(2, 50);
+  const Json j = Json::parse(text_of(encode(in, false)));
+  EXPECT_EQ(j["asset"]["version"], "2.0");
+  EXPECT_EQ(j["asset"]["extras"]["format"], "splatrig.gltf_splats/1");
+  EXPECT_EQ(j["extensionsUsed"], Json::parse(R"(["KHR_gaussian_splatting"])"));
+  const Json& prim = j["meshes"][0]["primitives"][0];
+  EXPECT_EQ(prim["mode"], 0);
+  const Json& ext = prim["extensions"]["KHR_gaussian_splatting"];
+  EXPECT_EQ(ext["kernel"], "ellipse");
+  EXPECT_EQ(ext["colorSpace"], "srgb_rec709_display");
+  std::vector<std::string> names;
+  for (const auto& [k, v] : prim["attributes"].items()) names.push_back(k);
+  const std::vector<std::string> want = {
+      "COLOR_0", "KHR_gaussian_splatting:OPACITY", "KHR_gaussian_splatting:ROTATION",
+      "KHR_gaussian_splatting:SCALE", "KHR_gaussian_splatting:SH_DEGREE_0_COEF_0",
+      "KHR_gaussian_splatting:SH_DEGREE_1_COEF_0", "KHR_gaussian_splatting:SH_DEGREE_1_COEF_1",
+      "KHR_gaussian_splatting:SH_DEGREE_1_COEF_2", "KHR_gaussian_splatting:SH_DEGREE_2_COEF_0",
+      "KHR_gaussian_splatting:SH_DEGREE_2_COEF_1", "KHR_gaussian_splatting:SH_DEGREE_2_COEF_2",
+      "KHR_gaussian_splatting:SH_DEGREE_2_COEF_3", "KHR_gaussian_splatting:SH_DEGREE_2_COEF_4",
+      "POSITION"};
+  EXPECT_EQ(names, want);
+  const Json& color = j["accessors"][prim["attributes"]["COLOR_0"].get<int>()];
+  EXPECT_EQ(color["componentType"], 5121);
+  EXPECT_EQ(color["normalized"], true);
+  const Json& position = j["accessors"][prim["attributes"]["POSITION"].get<int>()];
+  EXPECT_EQ(position["min"].size(), 3u);
+  EXPECT_EQ(position["count"], 50);
+}
+
+TEST(GltfSplats, NodeTransformsAreApplied) {
+  const GaussianCloud in = cloud(1, 40);
+  Json j = Json::parse(text_of(encode(in, false)));
+  // Turn 90 degrees about y, scale by 2, move by (1, 0, 0), through a parent node.
+  j["nodes"][0]["rotation"] = {0, std::sqrt(0.5), 0, std::sqrt(0.5)};
+  j["nodes"].push_back({{"children", {0}}, {"scale", {2, 2, 2}}, {"translation", {1, 0, 0}}});
+  j["scenes"][0]["nodes"] = {1};
+  Result<GaussianCloud> out = read_gltf_splats(bytes_of(j.dump()), "t.gltf", "");
+  ASSERT_TRUE(out) << out.status().to_string();
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    // R_y(90): (x, y, z) -> (z, y, -x).
+    EXPECT_NEAR(out->pos[3 * i + 0], 1 + 2 * in.pos[3 * i + 2], 1e-5);
+    EXPECT_NEAR(out->pos[3 * i + 1], 2 * in.pos[3 * i + 1], 1e-5);
+    EXPECT_NEAR(out->pos[3 * i + 2], -2 * in.pos[3 * i + 0], 1e-5);
+    EXPECT_NEAR(out->log_scale[3 * i], in.log_scale[3 * i] + std::log(2.0f), 1e-5);
+  }
+  // Non-uniform scale cannot carry Gaussians exactly: refused.
+  j["nodes"][1]["scale"] = {2, 1, 1};
+  Result<GaussianCloud> bad = read_gltf_splats(bytes_of(j.dump()), "t.gltf", "");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.status().to_string().find("not a similarity"), std::string::npos)
+      << bad.status().to_string();
+}
+
+TEST(GltfSplats, BadFilesAreRefusedWithOneLine) {
+  const Json good = Json::parse(text_of(encode(cloud(1, 20), false)));
+  const auto refused = [](const Json& j, const std::string& want) {
+    Result<GaussianCloud> r = read_gltf_splats(bytes_of(j.dump()), "bad.gltf", "");
+    ASSERT_FALSE(r) << want;
+    EXPECT_EQ(r.status().code(), ErrorCode::kBadFormat);
+    const std::string line = r.status().to_string();
+    EXPECT_EQ(line.find('\n'), std::string::npos) << line;
+    EXPECT_NE(line.find("bad.gltf"), std::string::npos) << line;
+    EXPECT_NE(line.find(want), std::string::npos) << line;
+  };
+  const std::string prim = "/meshes/0/primitives/0";
+  const auto with = [&](const std::string& pointer, const Json& value) {
+    Json j = good;
+    j[Json::json_pointer(pointer)] = value;
+    return j;
+  };
+  const auto without = [&](const std::string& key) {
+    Json j = good;
+    j[Json::json_pointer(prim + "/attributes")].erase(key);
+    return j;
+  };
+  refused(with(prim + "/mode", 4), "must be POINTS");
+  refused(with(prim + "/extensions/KHR_gaussian_splatting/kernel", "cube"), "kernel \"cube\"");
+  refused(without("KHR_gaussian_splatting:SCALE"), "no KHR_gaussian_splatting:SCALE");
+  refused(without("POSITION"), "no POSITION");
+  refused(without("KHR_gaussian_splatting:SH_DEGREE_1_COEF_1"), "SH degree 1 is incomplete");
+  {
+    Json j = good;
+    j[Json::json_pointer(prim)].erase("extensions");
+    refused(j, "no splats");
+  }
+  {
+    Json j = good;  // ROTATION's accessor claims fewer elements than POSITION
+    const int a = j[Json::json_pointer(prim + "/attributes/KHR_gaussian_splatting:ROTATION")];
+    j["accessors"][a]["count"] = 19;
+    refused(j, "has 19 elements, POSITION 20");
+  }
+  {
+    Json j = good;  // an accessor reaching past its buffer
+    const int a = j[Json::json_pointer(prim + "/attributes/POSITION")];
+    j["accessors"][a]["count"] = 100000;
+    refused(j, "past the end");
+  }
+  {
+    Json j = good;  // quantised components are not read yet: said so
+    const int a = j[Json::json_pointer(prim + "/attributes/KHR_gaussian_splatting:OPACITY")];
+    j["accessors"][a]["componentType"] = 5121;
+    refused(j, "expected float components");
+  }
+  // Values: a negative scale, an opacity above 1 (the buffer rewritten through a round trip of
+  // a cloud whose values are then patched in the binary).
+  GaussianCloud c = cloud(0, 4);
+  std::vector<std::byte> glb = encode(c, true);
+  const auto patch_float = [&](std::vector<std::byte> bytes, float from, float to) {
+    for (std::size_t k = 0; k + 4 <= bytes.size(); ++k)
+      if (std::memcmp(bytes.data() + k, &from, 4) == 0) {
+        std::memcpy(bytes.data() + k, &to, 4);
+        return bytes;
+      }
+    ADD_FAILURE() << "value not found";
+    return bytes;
+  };
+  {
+    Result<GaussianCloud> r = read_gltf_splats(
+        patch_float(glb, std::exp(c.log_scale[0]), -1.0f), "bad.glb", "");
+    ASSERT_FALSE(r);
+    EXPECT_NE(r.status().to_string().find("negative scale"), std::string::npos);
+  }
+  {
+    Result<GaussianCloud> r =
+        read_gltf_splats(patch_float(glb, sigmoid(c.opacity_logit[2]), 1.5f), "bad.glb", "");
+    ASSERT_FALSE(r);
+    EXPECT_NE(r.status().to_string().find("opacity 1.5"), std::string::npos)
+        << r.status().to_string();
+  }
+}
+
+TEST(GltfSplats, EveryPrefixOfAGlbIsRefused) {
+  const std::vector<std::byte> glb = encode(cloud(1, 6), true);
+  for (std::size_t n = 0; n < glb.size(); ++n) {
+    Result<GaussianCloud> r =
+        read_gltf_splats(std::span<const std::byte>(glb.data(), n), "cut.glb", "");
+    ASSERT_FALSE(r) << "prefix " << n;
+    EXPECT_EQ(r.status().code(), ErrorCode::kBadFormat);
+  }
+  EXPECT_TRUE(read_gltf_splats(glb, "whole.glb", ""));
+}
+
+TEST(GltfSplats, SplatFilesReadAndWriteByExtension) {
+  const testing::TempDir dir;
+  const GaussianCloud in = cloud(3, 100);
+  for (const char* name : {"a.glb", "a.gltf"}) {
+    ASSERT_TRUE(write_splat_file(in, dir.file(name)));
+    Result<LoadedSplats> back = read_splat_file(dir.file(name));
+    ASSERT_TRUE(back) << back.status().to_string();
+    EXPECT_EQ(back->info.format, SplatFormat::kGltf);
+    expect_round_trip(in, back->cloud);
+  }
+  // The CLI converts both ways and `info` names the format.
+  const auto run = testing::run_cli({"convert", dir.file("a.glb"), dir.file("b.ply")});
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  const auto info = testing::run_cli({"info", dir.file("a.glb")});
+  EXPECT_NE(info.out.find("glTF KHR_gaussian_splatting"), std::string::npos) << info.out;
+}
+
+}  // namespace
+}  // namespace splatrig::io
