@@ -60,8 +60,9 @@ add_subdirectory(src/rig)
 add_subdirectory(src/autorig)
 add_subdirectory(src/motion)
 add_subdirectory(src/eval)
+add_subdirectory(src/handoff)
 set(splatrig_modules splatrig_core splatrig_io splatrig_render splatrig_pose splatrig_rig
-                     splatrig_autorig splatrig_motion splatrig_eval)
+                     splatrig_autorig splatrig_motion splatrig_eval splatrig_handoff)
 
 # The whole library, for users and for the CLI.
 add_library(splatrig INTERFACE)

@@ -75,6 +75,7 @@ JSON
   --width 384 --height 512
 "$bin" animate "$out/rig" "$out/fig6_motion.json" -o "$out/demo_three_quarter.gif" --steps 12 \
   --width 384 --height 512 --yaw 55
+"$bin" export "$out/rig" -o "$out/demo.glb" --motion "$out/fig6_motion.json"
 
 echo
 echo "== transform / convert / info"
@@ -91,6 +92,7 @@ echo
 ls -l "$out"
 echo "== done:"
 echo "   animation:    $out/demo.gif, $out/demo.mp4 (front), $out/demo_three_quarter.gif"
+echo "   glTF:         $out/demo.glb (splats + skin + the animation, KHR_gaussian_splatting)"
 echo "   skinning:     $out/hard_vs_smooth.png (hard binding | smooth weights + DQS)"
 echo "   rig:          $out/rig/ (report: $out/rig/report/report.html), posed still $out/posed.png"
 echo "   avatar:       $avatar ($out/front.png), spin $out/spin.gif"

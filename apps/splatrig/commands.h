@@ -24,5 +24,6 @@ void add_detect_command(CLI::App& app, Action& run);
 void add_rig_command(CLI::App& app, Action& run);
 void add_transfer_command(CLI::App& app, Action& run);
 void add_eval_command(CLI::App& app, Action& run);
+void add_export_command(CLI::App& app, Action& run);
 
 }  // namespace splatrig::cli

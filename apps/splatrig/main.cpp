@@ -10,9 +10,9 @@ int main(int argc, char** argv) {
   CLI::App app{
       "splatrig " SPLATRIG_VERSION
       " — rig and animate 3D Gaussian Splatting human avatars.\n"
-      "Reads INRIA 3DGS .ply (SH degree 0-3, ascii/binary), PlayCanvas compressed .ply and "
-      ".splat; writes .ply, .compressed.ply and .splat. Renders PNG/JPEG images and GIF/MP4 "
-      "turntables.",
+      "Reads INRIA 3DGS .ply (SH degree 0-3, ascii/binary), PlayCanvas compressed .ply, .splat "
+      "and glTF splats (.glb, .gltf); writes them all. Renders PNG/JPEG images and GIF/MP4 "
+      "turntables; exports rigged, animated avatars as glTF.",
       "splatrig"};
   app.set_version_flag("--version", "splatrig " SPLATRIG_VERSION);
   app.require_subcommand(1);
@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   add_rig_command(app, run);
   add_transfer_command(app, run);
   add_eval_command(app, run);
+  add_export_command(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

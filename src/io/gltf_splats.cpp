@@ -35,35 +35,14 @@ Status bad(const std::string& source, const std::string& message) {
 
 // ---- writing ---------------------------------------------------------------------------------
 
-// Appends `bytes` to the model's one buffer (4-byte aligned) as a buffer view and an accessor.
-int add_accessor(tinygltf::Model& m, const void* data, std::size_t bytes, int component_type,
-                 int type, std::size_t count, bool normalized) {
-  std::vector<unsigned char>& buffer = m.buffers[0].data;
-  while (buffer.size() % 4 != 0) buffer.push_back(0);
-  const std::size_t offset = buffer.size();
-  buffer.resize(offset + bytes);
-  if (bytes > 0) std::memcpy(buffer.data() + offset, data, bytes);
-  tinygltf::BufferView view;
-  view.buffer = 0;
-  view.byteOffset = offset;
-  view.byteLength = bytes;
-  view.target = TINYGLTF_TARGET_ARRAY_BUFFER;
-  m.bufferViews.push_back(view);
-  tinygltf::Accessor a;
-  a.bufferView = static_cast<int>(m.bufferViews.size()) - 1;
-  a.componentType = component_type;
-  a.normalized = normalized;
-  a.type = type;
-  a.count = count;
-  m.accessors.push_back(a);
-  return static_cast<int>(m.accessors.size()) - 1;
-}
-
 Status not_finite(std::size_t i, const char* what) {
   return usage_error("Gaussian " + std::to_string(i) + ": " + what + " is not finite");
 }
 
-Result<tinygltf::Model> build_model(const GaussianCloud& c) {
+}  // namespace
+
+Result<tinygltf::Model> gltf_splat_model(const GaussianCloud& c) {
+  if (Status s = c.validate(); !s) return s;
   const std::size_t n = c.size();
   const int k = c.rest_count();
   tinygltf::Model m;
@@ -75,6 +54,12 @@ Result<tinygltf::Model> build_model(const GaussianCloud& c) {
   m.buffers[0].data.reserve(n * sizeof(float) * (3 + 4 + 3 + 1 + 3 + 3 * static_cast<std::size_t>(k)) +
                             n * 4 + 64);
   std::vector<float> v(n * 4);
+  // Every splat attribute is vertex data.
+  const auto vertex_data = [&m](int accessor) {
+    m.bufferViews[static_cast<std::size_t>(m.accessors[static_cast<std::size_t>(accessor)].bufferView)]
+        .target = TINYGLTF_TARGET_ARRAY_BUFFER;
+    return accessor;
+  };
   tinygltf::Primitive prim;
   prim.mode = TINYGLTF_MODE_POINTS;
   // POSITION, with its bounds (glTF requires them).
@@ -86,9 +71,9 @@ Result<tinygltf::Model> build_model(const GaussianCloud& c) {
       lo[static_cast<std::size_t>(a)] = i == 0 ? p : std::min<double>(lo[static_cast<std::size_t>(a)], p);
       hi[static_cast<std::size_t>(a)] = i == 0 ? p : std::max<double>(hi[static_cast<std::size_t>(a)], p);
     }
-  prim.attributes["POSITION"] = add_accessor(m, c.pos.data(), n * 3 * sizeof(float),
+  prim.attributes["POSITION"] = vertex_data(gltf_add_accessor(m, c.pos.data(), n * 3 * sizeof(float),
                                              TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n,
-                                             false);
+                                             false));
   if (n > 0) {
     m.accessors.back().minValues = {lo[0], lo[1], lo[2]};
     m.accessors.back().maxValues = {hi[0], hi[1], hi[2]};
@@ -105,8 +90,8 @@ Result<tinygltf::Model> build_model(const GaussianCloud& c) {
     v[4 * i + 2] = static_cast<float>(q[3] / len);
     v[4 * i + 3] = static_cast<float>(q[0] / len);
   }
-  prim.attributes[attribute("ROTATION")] = add_accessor(
-      m, v.data(), n * 4 * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, n, false);
+  prim.attributes[attribute("ROTATION")] = vertex_data(gltf_add_accessor(
+      m, v.data(), n * 4 * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, n, false));
   // Scale: linear, kept inside the finite positive float range.
   for (std::size_t i = 0; i < 3 * n; ++i) {
     const float s = c.log_scale[i];
@@ -114,20 +99,20 @@ Result<tinygltf::Model> build_model(const GaussianCloud& c) {
     v[i] = std::clamp(std::exp(s), std::numeric_limits<float>::denorm_min(),
                       std::numeric_limits<float>::max());
   }
-  prim.attributes[attribute("SCALE")] = add_accessor(
-      m, v.data(), n * 3 * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n, false);
+  prim.attributes[attribute("SCALE")] = vertex_data(gltf_add_accessor(
+      m, v.data(), n * 3 * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n, false));
   // Opacity: after the sigmoid.
   for (std::size_t i = 0; i < n; ++i) {
     if (std::isnan(c.opacity_logit[i])) return not_finite(i, "opacity");
     v[i] = sigmoid(c.opacity_logit[i]);
   }
-  prim.attributes[attribute("OPACITY")] = add_accessor(
-      m, v.data(), n * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, n, false);
+  prim.attributes[attribute("OPACITY")] = vertex_data(gltf_add_accessor(
+      m, v.data(), n * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, n, false));
   // SH: degree 0, then each coefficient of the higher degrees, RGB.
   for (std::size_t i = 0; i < 3 * n; ++i)
     if (!std::isfinite(c.sh_dc[i])) return not_finite(i / 3, "colour (f_dc)");
-  prim.attributes[sh_attribute(0, 0)] = add_accessor(
-      m, c.sh_dc.data(), n * 3 * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n, false);
+  prim.attributes[sh_attribute(0, 0)] = vertex_data(gltf_add_accessor(
+      m, c.sh_dc.data(), n * 3 * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n, false));
   for (int l = 1; l <= c.sh_degree; ++l)
     for (int coef = 0; coef <= 2 * l; ++coef) {
       const auto r = static_cast<std::size_t>(rest_index(l, coef));
@@ -137,9 +122,8 @@ Result<tinygltf::Model> build_model(const GaussianCloud& c) {
           if (!std::isfinite(f)) return not_finite(i, "SH coefficient");
           v[3 * i + ch] = f;
         }
-      prim.attributes[sh_attribute(l, coef)] =
-          add_accessor(m, v.data(), n * 3 * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT,
-                       TINYGLTF_TYPE_VEC3, n, false);
+      prim.attributes[sh_attribute(l, coef)] = vertex_data(gltf_add_accessor(m, v.data(), n * 3 * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT,
+                       TINYGLTF_TYPE_VEC3, n, false));
     }
   // COLOR_0: the diffuse colour and opacity as bytes, for loaders without the extension.
   std::vector<std::uint8_t> rgba(4 * n);
@@ -150,9 +134,9 @@ Result<tinygltf::Model> build_model(const GaussianCloud& c) {
     for (std::size_t ch = 0; ch < 3; ++ch) rgba[4 * i + ch] = byte(0.5 + kShC0 * c.sh_dc[3 * i + ch]);
     rgba[4 * i + 3] = byte(sigmoid(c.opacity_logit[i]));
   }
-  prim.attributes["COLOR_0"] = add_accessor(m, rgba.data(), rgba.size(),
+  prim.attributes["COLOR_0"] = vertex_data(gltf_add_accessor(m, rgba.data(), rgba.size(),
                                             TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
-                                            TINYGLTF_TYPE_VEC4, n, true);
+                                            TINYGLTF_TYPE_VEC4, n, true));
   tinygltf::Value::Object ext;
   ext["kernel"] = tinygltf::Value(std::string("ellipse"));
   ext["colorSpace"] = tinygltf::Value(std::string("srgb_rec709_display"));
@@ -173,6 +157,8 @@ Result<tinygltf::Model> build_model(const GaussianCloud& c) {
   m.defaultScene = 0;
   return m;
 }
+
+namespace {
 
 // ---- reading ---------------------------------------------------------------------------------
 
@@ -410,17 +396,9 @@ Result<GaussianCloud> read_gltf_splats(std::span<const std::byte> bytes, const s
 }
 
 Status write_gltf_splats(const GaussianCloud& cloud, std::FILE* out, bool binary) {
-  if (Status s = cloud.validate(); !s) return s;
-  Result<tinygltf::Model> model = build_model(cloud);
+  Result<tinygltf::Model> model = gltf_splat_model(cloud);
   if (!model) return model.status();
-  std::ostringstream stream;
-  tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToStream(&*model, stream, false, binary))
-    return write_error("glTF: the writer failed");
-  const std::string bytes = std::move(stream).str();
-  if (std::fwrite(bytes.data(), 1, bytes.size(), out) != bytes.size())
-    return write_error("write failed");
-  return Status::ok();
+  return write_gltf(*model, out, binary);
 }
 
 }  // namespace splatrig::io

@@ -12,6 +12,7 @@
 #include <tiny_gltf.h>
 
 #include <cstddef>
+#include <cstdio>
 #include <span>
 #include <string>
 #include <vector>
@@ -36,5 +37,15 @@ Result<std::vector<float>> gltf_accessor_floats(const tinygltf::Model& model, in
                                                 int components, std::size_t max_count,
                                                 const std::string& what,
                                                 const std::string& source);
+
+// Appends `bytes` to the model's buffer 0 (created if missing; 4-byte aligned) as one buffer
+// view and one accessor (component_type, type: TINYGLTF_* constants); returns the accessor's
+// index. min/max are not set.
+int gltf_add_accessor(tinygltf::Model& model, const void* data, std::size_t bytes,
+                      int component_type, int type, std::size_t count, bool normalized);
+
+// Writes the model as GLB (binary) or as .gltf JSON with its buffers embedded (data URIs), from
+// the stream's current position. kWriteFailed when the writer or a write fails.
+Status write_gltf(const tinygltf::Model& model, std::FILE* out, bool binary);
 
 }  // namespace splatrig::io

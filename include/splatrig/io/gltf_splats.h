@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "splatrig/core/gaussian_cloud.h"
+#include "splatrig/io/gltf_document.h"
 
 namespace splatrig::io {
 
@@ -49,5 +50,10 @@ Result<GaussianCloud> read_gltf_splats(std::span<const std::byte> bytes, const s
 // as GLB (binary) or as .gltf JSON with its buffer embedded (a data URI). Written from the
 // stream's current position; kWriteFailed when a write fails.
 Status write_gltf_splats(const GaussianCloud& cloud, std::FILE* out, bool binary);
+
+// The model write_gltf_splats writes: node 0 holds mesh 0, whose primitive 0 is the splats
+// (attribute accessors in the cloud's order), in scene 0. For writers that add to it (a skin,
+// animations: the avatar export).
+Result<tinygltf::Model> gltf_splat_model(const GaussianCloud& cloud);
 
 }  // namespace splatrig::io

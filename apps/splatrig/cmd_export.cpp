@@ -1,0 +1,68 @@
+// splatrig export RIG -o avatar.glb [--motion M.json]...
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "exit_codes.h"
+#include "splatrig/handoff/gltf_avatar.h"
+#include "splatrig/io/file_bytes.h"
+#include "splatrig/rig/rig_dir.h"
+
+namespace splatrig::cli {
+
+namespace {
+
+struct ExportArgs {
+  std::string rig, output;
+  std::vector<std::string> motions;
+};
+
+int run_export(const ExportArgs& a) {
+  const std::string ext = io::lower_extension(a.output);
+  if (ext != ".glb" && ext != ".gltf")
+    return report(usage_error("-o must end in .glb or .gltf").with_file(a.output));
+  Result<rig::RigData> rig = rig::read_rig_dir(a.rig);
+  if (!rig) return report(rig.status());
+  std::vector<handoff::NamedMotion> motions;
+  for (const std::string& path : a.motions) {
+    Result<rig::Motion> m = rig::read_motion_json(path);
+    if (!m) return report(m.status());
+    std::string name = std::filesystem::path(path).stem().string();
+    for (const handoff::NamedMotion& other : motions)
+      if (other.name == name) name += "_" + std::to_string(motions.size());
+    motions.push_back({name, std::move(*m)});
+  }
+  Status s = io::write_file_atomic(a.output, [&](std::FILE* out) {
+    return handoff::write_gltf_avatar(*rig, motions, out, ext == ".glb");
+  });
+  if (!s) return report(s.file().empty() ? std::move(s).with_file(a.output) : s);
+  std::fprintf(stderr, "splatrig: wrote %s (%zu Gaussians, %s weights, %zu animation%s)\n",
+               a.output.c_str(), rig->avatar.size(), rig->weights ? "smooth" : "hard",
+               motions.size(), motions.size() == 1 ? "" : "s");
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_export_command(CLI::App& app, Action& run) {
+  auto args = std::make_shared<ExportArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "export",
+      "Write a rigged avatar as one glTF file for engines and viewers: its splats "
+      "(KHR_gaussian_splatting), a skin over the rig's joints (VRM humanoid names: hips, spine, "
+      "leftUpperArm, ...; the rig's smooth weights as JOINTS_0/WEIGHTS_0, 4 influences) and each "
+      "--motion as a glTF animation (joint rotations, LINEAR, at the motion's frame times; the "
+      "root's travel on the hips).");
+  sub->add_option("RIG", args->rig, "Rig directory (written by bind or rig)")->required();
+  sub->add_option("-o,--output", args->output, "Output .glb (binary) or .gltf (embedded buffer)")
+      ->required();
+  sub->add_option("--motion", args->motions,
+                  "Motion JSON (splatrig.motion/1: transfer output, pose --save-commands); "
+                  "repeatable, each becomes an animation named after its file");
+  sub->footer(kExitCodeHelp);
+  sub->callback([args, &run] { run = [args] { return run_export(*args); }; });
+}
+
+}  // namespace splatrig::cli
