@@ -2,12 +2,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <nlohmann/json.hpp>
+#include <string_view>
 #include <vector>
 
 #include "commands.h"
 #include "exit_codes.h"
 #include "splatrig/handoff/gltf_avatar.h"
 #include "splatrig/io/file_bytes.h"
+#include "splatrig/rig/pose.h"
 #include "splatrig/rig/rig_dir.h"
 
 namespace splatrig::cli {
@@ -19,6 +22,24 @@ struct ExportArgs {
   std::vector<std::string> motions;
 };
 
+// A motion file (splatrig.motion/1: an object with "frames"), or a pose file (commands, as
+// `pose --save-commands` writes): one frame at t = 0.
+Result<rig::Motion> read_motion_or_pose(const std::string& path) {
+  Result<io::FileBytes> bytes = io::FileBytes::open(path);
+  if (!bytes) return bytes.status();
+  const auto span = bytes->bytes();
+  const std::string_view text(reinterpret_cast<const char*>(span.data()), span.size());
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_object() && j.contains("frames")) return rig::parse_motion_json(text, path);
+  Result<std::vector<rig::RotationCommand>> commands = rig::parse_commands_json(text, path);
+  if (!commands) return commands.status();
+  rig::Motion m;
+  m.frames.push_back({*commands});
+  m.frames.back().t_s = 0;
+  m.source = path;
+  return m;
+}
+
 int run_export(const ExportArgs& a) {
   const std::string ext = io::lower_extension(a.output);
   if (ext != ".glb" && ext != ".gltf")
@@ -27,7 +48,7 @@ int run_export(const ExportArgs& a) {
   if (!rig) return report(rig.status());
   std::vector<handoff::NamedMotion> motions;
   for (const std::string& path : a.motions) {
-    Result<rig::Motion> m = rig::read_motion_json(path);
+    Result<rig::Motion> m = read_motion_or_pose(path);
     if (!m) return report(m.status());
     std::string name = std::filesystem::path(path).stem().string();
     for (const handoff::NamedMotion& other : motions)
@@ -59,8 +80,9 @@ void add_export_command(CLI::App& app, Action& run) {
   sub->add_option("-o,--output", args->output, "Output .glb (binary) or .gltf (embedded buffer)")
       ->required();
   sub->add_option("--motion", args->motions,
-                  "Motion JSON (splatrig.motion/1: transfer output, pose --save-commands); "
-                  "repeatable, each becomes an animation named after its file");
+                  "Motion JSON (splatrig.motion/1, e.g. transfer output) or a pose (commands, "
+                  "e.g. pose --save-commands: a one-frame animation); repeatable, each becomes an "
+                  "animation named after its file");
   sub->footer(kExitCodeHelp);
   sub->callback([args, &run] { run = [args] { return run_export(*args); }; });
 }

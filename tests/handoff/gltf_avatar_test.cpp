@@ -171,10 +171,17 @@ TEST(GltfAvatar, TransferTakesTheExportBackOntoTheRig) {
 
 TEST(GltfAvatar, CliWritesAtomicallyAndRefusesBadNames) {
   Fixture fx;
-  auto run = run_cli({"export", fx.dir.file("rig"), "-o", fx.dir.file("a.glb"), "--motion", fx.dir.file("m.json")});
+  // A motion and a pose (pose --save-commands: one frame) become two animations.
+  ASSERT_EQ(run_cli({"pose", fx.dir.file("rig"), "--rotate", "left_shoulder:z:70", "--save-commands",
+                     fx.dir.file("wave.json"), "-o", fx.dir.file("posed.ply")})
+                .exit_code,
+            0);
+  auto run = run_cli({"export", fx.dir.file("rig"), "-o", fx.dir.file("a.glb"), "--motion", fx.dir.file("m.json"),
+                      "--motion", fx.dir.file("wave.json")});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const auto info = run_cli({"info", fx.dir.file("a.glb")});
   EXPECT_NE(info.out.find("animation 0 \"m\""), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("animation 1 \"wave\": 1 channels, 1 key times"), std::string::npos) << info.out;
   run = run_cli({"export", fx.dir.file("rig"), "-o", fx.dir.file("a.ply")});
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_EQ(splatrig::testing::count_lines(run.err), 1) << run.err;
