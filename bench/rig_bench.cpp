@@ -1,12 +1,17 @@
 // Rig targets: binding 1M Gaussians to the 34 tree bones within 30 ms (2 cores), and posing 1M
 // SH3 Gaussians with every joint moved within 3x a memcpy of the cloud (BM_Memcpy in
 // transform_bench.cpp copies the same cloud: --benchmark_filter='PoseAllJoints|Memcpy' prints
-// both).
+// both). Export: the rigged 1M SH3 avatar with a 300-frame motion as a GLB (splats, skin,
+// animation) against writing its INRIA ply (the bound: at most 2x).
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "splatrig/core/synthetic_cloud.h"
+#include "splatrig/handoff/gltf_avatar.h"
+#include "splatrig/io/inria_ply.h"
 #include "splatrig/rig/binding.h"
 #include "splatrig/rig/pose.h"
 
@@ -140,5 +145,44 @@ BENCHMARK(BM_PoseAllJoints)
     ->Args({1, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// Writes to /dev/null; the motion turns a shoulder, an elbow, the spine and a knee every frame.
+void BM_ExportGlb(benchmark::State& state) {
+  static const RigData rig = [] {
+    RigData r;
+    r.avatar = source_cloud();
+    r.skeleton = bench_skeleton();
+    r.binding = bench_binding();
+    return r;
+  }();
+  handoff::NamedMotion motion{"bench", {}};
+  motion.motion.fps = 30;
+  for (int f = 0; f < 300; ++f) {
+    const double a = 60.0 * std::sin(f * 0.05);
+    MotionFrame frame;
+    frame.commands = {{.joint = 11, .axis = Eigen::Vector3d::UnitZ(), .angle_deg = a, .axis_name = 0},
+                      {.joint = 13, .axis = Eigen::Vector3d::UnitX(), .angle_deg = a / 2, .axis_name = 0},
+                      {.joint = kSpine, .axis = Eigen::Vector3d::UnitX(), .angle_deg = a / 6, .axis_name = 0},
+                      {.joint = 25, .axis = Eigen::Vector3d::UnitX(), .angle_deg = a / 3, .axis_name = 0}};
+    motion.motion.frames.push_back(frame);
+  }
+  std::FILE* sink = std::fopen("/dev/null", "wb");
+  for (auto _ : state)
+    if (!handoff::write_gltf_avatar(rig, std::span(&motion, 1), sink, true))
+      state.SkipWithError("export failed");
+  std::fclose(sink);
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * kGaussians));
+}
+BENCHMARK(BM_ExportGlb)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The baseline: the same avatar as an INRIA ply.
+void BM_ExportPlyBaseline(benchmark::State& state) {
+  std::FILE* sink = std::fopen("/dev/null", "wb");
+  for (auto _ : state)
+    if (!io::write_inria_ply(source_cloud(), sink)) state.SkipWithError("write failed");
+  std::fclose(sink);
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * kGaussians));
+}
+BENCHMARK(BM_ExportPlyBaseline)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
