@@ -380,10 +380,12 @@ Result<GaussianCloud> read_gltf_splats(std::span<const std::byte> bytes, const s
       const std::string where = "mesh " + std::to_string(placed.mesh) + " primitive " + std::to_string(pi);
       Result<GaussianCloud> part = read_primitive(m, p, where, source, warnings);
       if (!part) return part.status();
-      Result<Similarity> xf = as_similarity(placed.world, placed.node >= 0 ? "node " + std::to_string(placed.node) : where, source);
-      if (!xf) return xf.status();
-      if (!xf->is_identity() && placed.world != Eigen::Matrix4d::Identity())
+      if (placed.world != Eigen::Matrix4d::Identity()) {
+        Result<Similarity> xf = as_similarity(
+            placed.world, placed.node >= 0 ? "node " + std::to_string(placed.node) : where, source);
+        if (!xf) return xf.status();
         if (Status s = apply_similarity(*part, *xf); !s) return std::move(s).with_file(source);
+      }
       append(out, *part);
       any = true;
     }

@@ -548,6 +548,21 @@ BoneAngleStats stats_of(std::vector<double> errors) {
   return s;
 }
 
+// Every frame's errors (collect_errors or collect_torso_errors) pooled into one set of figures.
+using CollectFn = void (*)(const std::array<Vector3d, kRigJointCount>&, const rig::Pose&,
+                           const ObservedJoints&, std::vector<double>&);
+Result<BoneAngleStats> pooled_errors(const rig::Skeleton& rest, std::span<const rig::Pose> poses,
+                                     std::span<const ObservedJoints> observed, CollectFn collect,
+                                     const char* what) {
+  if (poses.size() != observed.size())
+    return usage_error(std::string(what) + ": " + std::to_string(poses.size()) + " poses but " +
+                       std::to_string(observed.size()) + " observed frames");
+  const std::array<Vector3d, kRigJointCount> rest_pos = rig::rig_joint_positions(rest);
+  std::vector<double> errors;
+  for (std::size_t t = 0; t < poses.size(); ++t) collect(rest_pos, poses[t], observed[t], errors);
+  return stats_of(std::move(errors));
+}
+
 Quaterniond aligned(const Quaterniond& q, const Quaterniond& reference) {
   return q.dot(reference) < 0 ? Quaterniond(-q.w(), -q.x(), -q.y(), -q.z()) : q;
 }
@@ -670,31 +685,13 @@ BoneAngleStats bone_angle_errors(const rig::Skeleton& rest, const rig::Pose& pos
 Result<BoneAngleStats> bone_angle_errors(const rig::Skeleton& rest,
                                          std::span<const rig::Pose> poses,
                                          std::span<const ObservedJoints> observed) {
-  if (poses.size() != observed.size())
-    return usage_error("bone_angle_errors: " + std::to_string(poses.size()) + " poses but " +
-                       std::to_string(observed.size()) + " observed frames");
-  const std::array<Vector3d, kRigJointCount> rest_pos = rig::rig_joint_positions(rest);
-  std::vector<double> errors;
-  for (std::size_t t = 0; t < poses.size(); ++t)
-    collect_errors(rest_pos, poses[t], observed[t], errors);
-  return stats_of(std::move(errors));
+  return pooled_errors(rest, poses, observed, collect_errors, "bone_angle_errors");
 }
-
-}  // namespace splatrig::motion
-
-namespace splatrig::motion {
 
 Result<BoneAngleStats> torso_angle_errors(const rig::Skeleton& rest,
                                           std::span<const rig::Pose> poses,
                                           std::span<const ObservedJoints> observed) {
-  if (poses.size() != observed.size())
-    return usage_error("torso_angle_errors: " + std::to_string(poses.size()) + " poses but " +
-                       std::to_string(observed.size()) + " observed frames");
-  const std::array<Vector3d, kRigJointCount> rest_pos = rig::rig_joint_positions(rest);
-  std::vector<double> errors;
-  for (std::size_t t = 0; t < poses.size(); ++t)
-    collect_torso_errors(rest_pos, poses[t], observed[t], errors);
-  return stats_of(std::move(errors));
+  return pooled_errors(rest, poses, observed, collect_torso_errors, "torso_angle_errors");
 }
 
 }  // namespace splatrig::motion

@@ -55,14 +55,9 @@ struct Fixture {
 
 std::vector<std::byte> encode(const rig::RigData& rig, const rig::Motion& motion) {
   const NamedMotion nm{"wave", motion};
-  std::FILE* f = std::tmpfile();
-  Status s = write_gltf_avatar(rig, std::span<const NamedMotion>(&nm, 1), f, true);
-  EXPECT_TRUE(s) << s.to_string();
-  std::vector<std::byte> bytes(static_cast<std::size_t>(std::ftell(f)));
-  std::rewind(f);
-  EXPECT_EQ(std::fread(bytes.data(), 1, bytes.size(), f), bytes.size());
-  std::fclose(f);
-  return bytes;
+  return splatrig::testing::capture([&](std::FILE* f) {
+    return write_gltf_avatar(rig, std::span<const NamedMotion>(&nm, 1), f, true);
+  });
 }
 
 // Raw accessor data of the file (the test reads the skin as a player would, not through ours).
@@ -147,7 +142,7 @@ TEST(GltfAvatar, TransferTakesTheExportBackOntoTheRig) {
   Fixture fx;
   const std::vector<std::byte> glb = encode(fx.rig, fx.motion);
   const std::string path = fx.dir.file("avatar.glb");
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(glb.data()), static_cast<std::streamsize>(glb.size()));
+  splatrig::testing::write_bytes(path, glb);
   const auto run = run_cli({"transfer", path, "--rig", fx.dir.file("rig"), "-o", fx.dir.file("back.json")});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   Result<rig::Motion> back = rig::read_motion_json(fx.dir.file("back.json"));

@@ -43,18 +43,7 @@ float get_f32(const std::byte* p) {
   return std::bit_cast<float>(get_u32(p));
 }
 
-// Runs a FILE* writer into a temporary file and returns what it wrote.
-std::vector<std::byte> capture(const std::function<Status(std::FILE*)>& write) {
-  std::FILE* f = std::tmpfile();
-  EXPECT_NE(f, nullptr);
-  const Status s = write(f);
-  EXPECT_TRUE(s) << s.to_string();
-  std::vector<std::byte> out(static_cast<std::size_t>(std::ftell(f)));
-  std::rewind(f);
-  EXPECT_EQ(std::fread(out.data(), 1, out.size(), f), out.size());
-  std::fclose(f);
-  return out;
-}
+using splatrig::testing::capture;
 
 Result<GaussianCloud> decode(std::span<const std::byte> bytes,
                              std::vector<std::string>* warnings = nullptr) {

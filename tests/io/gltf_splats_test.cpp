@@ -32,22 +32,10 @@ GaussianCloud cloud(int sh_degree = 3, std::size_t n = 300) {
 }
 
 std::vector<std::byte> encode(const GaussianCloud& c, bool binary) {
-  std::FILE* f = std::tmpfile();
-  EXPECT_TRUE(f);
-  Status s = write_gltf_splats(c, f, binary);
-  EXPECT_TRUE(s) << s.to_string();
-  std::vector<std::byte> bytes(static_cast<std::size_t>(std::ftell(f)));
-  std::rewind(f);
-  EXPECT_EQ(std::fread(bytes.data(), 1, bytes.size(), f), bytes.size());
-  std::fclose(f);
-  return bytes;
+  return testing::capture([&](std::FILE* f) { return write_gltf_splats(c, f, binary); });
 }
 
-std::vector<std::byte> bytes_of(const std::string& s) {
-  std::vector<std::byte> b(s.size());
-  std::memcpy(b.data(), s.data(), s.size());
-  return b;
-}
+using testing::bytes_of;
 std::string text_of(const std::vector<std::byte>& b) {
   return std::string(reinterpret_cast<const char*>(b.data()), b.size());
 }

@@ -42,17 +42,7 @@ std::vector<std::byte> file_of(const std::vector<Record>& records) {
   return out;
 }
 
-std::vector<std::byte> capture(const std::function<Status(std::FILE*)>& write) {
-  std::FILE* f = std::tmpfile();
-  EXPECT_NE(f, nullptr);
-  const Status s = write(f);
-  EXPECT_TRUE(s) << s.to_string();
-  std::vector<std::byte> out(static_cast<std::size_t>(std::ftell(f)));
-  std::rewind(f);
-  EXPECT_EQ(std::fread(out.data(), 1, out.size(), f), out.size());
-  std::fclose(f);
-  return out;
-}
+using splatrig::testing::capture;
 
 GaussianCloud random_cloud(std::size_t n, int degree, std::uint64_t seed) {
   return splatrig::testing::random_cloud(n, degree, seed, 1.0f);

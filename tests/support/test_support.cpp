@@ -1,5 +1,6 @@
 #include "test_support.h"
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -81,6 +82,19 @@ GaussianCloud random_cloud(std::size_t n, int degree, std::uint64_t seed, float 
 std::vector<std::byte> bytes_of(std::string_view s) {
   std::vector<std::byte> out(s.size());
   std::transform(s.begin(), s.end(), out.begin(), [](char c) { return static_cast<std::byte>(c); });
+  return out;
+}
+
+std::vector<std::byte> capture(const std::function<Status(std::FILE*)>& write) {
+  std::FILE* f = std::tmpfile();
+  EXPECT_NE(f, nullptr);
+  if (!f) return {};
+  const Status s = write(f);
+  EXPECT_TRUE(s) << s.to_string();
+  std::vector<std::byte> out(static_cast<std::size_t>(std::ftell(f)));
+  std::rewind(f);
+  EXPECT_EQ(std::fread(out.data(), 1, out.size(), f), out.size());
+  std::fclose(f);
   return out;
 }
 

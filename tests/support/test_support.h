@@ -3,6 +3,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <functional>
 #include <filesystem>
 #include <optional>
 #include <span>
@@ -67,6 +69,9 @@ std::vector<std::byte> read_bytes(const std::string& path);
 // The characters of s as bytes (safe for an empty s).
 std::vector<std::byte> bytes_of(std::string_view s);
 void write_bytes(const std::string& path, std::span<const std::byte> bytes);
+// Runs a FILE* writer into a temporary file and returns what it wrote (the writer's failure and
+// a short read are test failures).
+std::vector<std::byte> capture(const std::function<Status(std::FILE*)>& write);
 
 // Runs a shell command; its stdout without trailing newlines ("" if it cannot start).
 std::string run_command(const std::string& command);
