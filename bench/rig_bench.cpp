@@ -14,6 +14,7 @@
 #include "splatrig/io/inria_ply.h"
 #include "splatrig/rig/binding.h"
 #include "splatrig/rig/pose.h"
+#include "splatrig/rig/skin_weights.h"
 
 namespace {
 
@@ -153,6 +154,7 @@ void BM_ExportGlb(benchmark::State& state) {
     r.avatar = source_cloud();
     r.skeleton = bench_skeleton();
     r.binding = bench_binding();
+    r.weights = SkinWeights::from_hard(r.binding);
     return r;
   }();
   handoff::NamedMotion motion{"bench", {}};
@@ -160,15 +162,16 @@ void BM_ExportGlb(benchmark::State& state) {
   for (int f = 0; f < 300; ++f) {
     const double a = 60.0 * std::sin(f * 0.05);
     MotionFrame frame;
-    frame.commands = {{.joint = 11, .axis = Eigen::Vector3d::UnitZ(), .angle_deg = a, .axis_name = 0},
-                      {.joint = 13, .axis = Eigen::Vector3d::UnitX(), .angle_deg = a / 2, .axis_name = 0},
-                      {.joint = kSpine, .axis = Eigen::Vector3d::UnitX(), .angle_deg = a / 6, .axis_name = 0},
-                      {.joint = 25, .axis = Eigen::Vector3d::UnitX(), .angle_deg = a / 3, .axis_name = 0}};
+    frame.commands = {
+        {.joint = 11, .axis = Eigen::Vector3d::UnitZ(), .angle_deg = a, .axis_name = 0},
+        {.joint = 13, .axis = Eigen::Vector3d::UnitX(), .angle_deg = a / 2, .axis_name = 0},
+        {.joint = kSpine, .axis = Eigen::Vector3d::UnitX(), .angle_deg = a / 6, .axis_name = 0},
+        {.joint = 25, .axis = Eigen::Vector3d::UnitX(), .angle_deg = a / 3, .axis_name = 0}};
     motion.motion.frames.push_back(frame);
   }
   std::FILE* sink = std::fopen("/dev/null", "wb");
   for (auto _ : state)
-    if (!handoff::write_gltf_avatar(rig, std::span(&motion, 1), sink, true))
+    if (!handoff::write_gltf_avatar(rig, std::span(&motion, 1), {}, sink, true))
       state.SkipWithError("export failed");
   std::fclose(sink);
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * kGaussians));

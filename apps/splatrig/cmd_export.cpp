@@ -1,8 +1,8 @@
-// splatrig export RIG -o avatar.glb [--motion M.json]...
+// splatrig export RIG -o avatar.glb [--motion M.json]... [--mode skin|parts|both] [--fps F]
 #include <cstdio>
 #include <filesystem>
-#include <string>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -18,8 +18,9 @@ namespace splatrig::cli {
 namespace {
 
 struct ExportArgs {
-  std::string rig, output;
+  std::string rig, output, mode = "skin";
   std::vector<std::string> motions;
+  double fps = 0;
 };
 
 // A motion file (splatrig.motion/1: an object with "frames"), or a pose file (commands, as
@@ -44,8 +45,16 @@ int run_export(const ExportArgs& a) {
   const std::string ext = io::lower_extension(a.output);
   if (ext != ".glb" && ext != ".gltf")
     return report(usage_error("-o must end in .glb or .gltf").with_file(a.output));
+  Result<handoff::ExportMode> mode = handoff::parse_export_mode(a.mode);
+  if (!mode) return report(mode.status());
+  if (a.fps != 0 && !(a.fps > 0 && a.fps <= 1000))
+    return report(usage_error("--fps must be in (0, 1000]"));
   Result<rig::RigData> rig = rig::read_rig_dir(a.rig);
   if (!rig) return report(rig.status());
+  if (*mode != handoff::ExportMode::kParts && !rig->weights)
+    return report(usage_error("the rig has no smooth weights (weights.bin), so it cannot be "
+                              "skinned; --mode parts exports it as rigid parts")
+                      .with_file(a.rig));
   std::vector<handoff::NamedMotion> motions;
   for (const std::string& path : a.motions) {
     Result<rig::Motion> m = read_motion_or_pose(path);
@@ -56,11 +65,15 @@ int run_export(const ExportArgs& a) {
     motions.push_back({name, std::move(*m)});
   }
   Status s = io::write_file_atomic(a.output, [&](std::FILE* out) {
-    return handoff::write_gltf_avatar(*rig, motions, out, ext == ".glb");
+    return handoff::write_gltf_avatar(*rig, motions, {.mode = *mode, .fps = a.fps}, out,
+                                      ext == ".glb");
   });
   if (!s) return report(s.file().empty() ? std::move(s).with_file(a.output) : s);
-  std::fprintf(stderr, "splatrig: wrote %s (%zu Gaussians, %s weights, %zu animation%s)\n",
-               a.output.c_str(), rig->avatar.size(), rig->weights ? "smooth" : "hard",
+  std::fprintf(stderr, "splatrig: wrote %s (%zu Gaussians, %s, %zu animation%s)\n",
+               a.output.c_str(), rig->avatar.size(),
+               *mode == handoff::ExportMode::kSkin    ? "skinned (smooth weights)"
+               : *mode == handoff::ExportMode::kParts ? "rigid parts"
+                                                      : "skinned, and rigid parts hidden",
                motions.size(), motions.size() == 1 ? "" : "s");
   return kExitOk;
 }
@@ -72,10 +85,14 @@ void add_export_command(CLI::App& app, Action& run) {
   CLI::App* sub = app.add_subcommand(
       "export",
       "Write a rigged avatar as one glTF file for engines and viewers: its splats "
-      "(KHR_gaussian_splatting), a skin over the rig's joints (VRM humanoid names: hips, spine, "
-      "leftUpperArm, ...; the rig's smooth weights as JOINTS_0/WEIGHTS_0, 4 influences) and each "
-      "--motion as a glTF animation (joint rotations, LINEAR, at the motion's frame times; the "
-      "root's travel on the hips).");
+      "(KHR_gaussian_splatting) on the rig's joints (VRM humanoid names: hips, spine, "
+      "leftUpperArm, ...) and each --motion as a glTF animation (joint rotations, LINEAR, at the "
+      "motion's frame times or --fps; the root's travel on the hips). --mode skin: one skinned "
+      "splat primitive (the rig's smooth weights as JOINTS_0/WEIGHTS_0, 4 influences), for "
+      "loaders that skin splats. parts: the Gaussians split by their bone into one primitive per "
+      "joint node, which every KHR_gaussian_splatting loader animates (the look of --skinning "
+      "hard). both: skin, plus the parts under the node splatrig_parts, hidden "
+      "(KHR_node_visibility) for users to switch.");
   sub->add_option("RIG", args->rig, "Rig directory (written by bind or rig)")->required();
   sub->add_option("-o,--output", args->output, "Output .glb (binary) or .gltf (embedded buffer)")
       ->required();
@@ -83,6 +100,11 @@ void add_export_command(CLI::App& app, Action& run) {
                   "Motion JSON (splatrig.motion/1, e.g. transfer output) or a pose (commands, "
                   "e.g. pose --save-commands: a one-frame animation); repeatable, each becomes an "
                   "animation named after its file");
+  sub->add_option("--mode", args->mode, "skin (default), parts or both")
+      ->check(CLI::IsMember({"skin", "parts", "both"}));
+  sub->add_option("--fps", args->fps,
+                  "Resample every motion at this rate (frames per second; default: the "
+                  "motion's own frames)");
   sub->footer(kExitCodeHelp);
   sub->callback([args, &run] { run = [args] { return run_export(*args); }; });
 }

@@ -120,9 +120,8 @@ Result<tinygltf::Model> load_gltf(std::span<const std::byte> bytes, const std::s
   return model;
 }
 
-Result<std::vector<float>> gltf_accessor_floats(const tinygltf::Model& m, int index,
-                                                int want, std::size_t max_count,
-                                                const std::string& what,
+Result<std::vector<float>> gltf_accessor_floats(const tinygltf::Model& m, int index, int want,
+                                                std::size_t max_count, const std::string& what,
                                                 const std::string& source) {
   if (index < 0 || static_cast<std::size_t>(index) >= m.accessors.size())
     return bad(source, what + ": accessor " + std::to_string(index) + " does not exist");
@@ -167,40 +166,6 @@ Result<std::vector<float>> gltf_accessor_floats(const tinygltf::Model& m, int in
   for (const float f : out)
     if (!std::isfinite(f)) return bad(source, name + ": a value is not finite");
   return out;
-}
-
-int gltf_add_accessor(tinygltf::Model& m, const void* data, std::size_t bytes,
-                      int component_type, int type, std::size_t count, bool normalized) {
-  if (m.buffers.empty()) m.buffers.emplace_back();
-  std::vector<unsigned char>& buffer = m.buffers[0].data;
-  while (buffer.size() % 4 != 0) buffer.push_back(0);
-  const std::size_t offset = buffer.size();
-  buffer.resize(offset + bytes);
-  if (bytes > 0) std::memcpy(buffer.data() + offset, data, bytes);
-  tinygltf::BufferView view;
-  view.buffer = 0;
-  view.byteOffset = offset;
-  view.byteLength = bytes;
-  m.bufferViews.push_back(view);
-  tinygltf::Accessor a;
-  a.bufferView = static_cast<int>(m.bufferViews.size()) - 1;
-  a.componentType = component_type;
-  a.normalized = normalized;
-  a.type = type;
-  a.count = count;
-  m.accessors.push_back(a);
-  return static_cast<int>(m.accessors.size()) - 1;
-}
-
-Status write_gltf(const tinygltf::Model& model, std::FILE* out, bool binary) {
-  std::ostringstream stream;
-  tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToStream(&model, stream, false, binary))
-    return write_error("glTF: the writer failed");
-  const std::string bytes = std::move(stream).str();
-  if (std::fwrite(bytes.data(), 1, bytes.size(), out) != bytes.size())
-    return write_error("write failed");
-  return Status::ok();
 }
 
 }  // namespace splatrig::io

@@ -56,16 +56,21 @@ void expect_round_trip(const GaussianCloud& in, const GaussianCloud& out) {
   for (std::size_t i = 0; i < in.size(); ++i) {
     for (std::size_t a = 0; a < 3; ++a)
       scale_ulps = std::max(scale_ulps, ulps(in.log_scale[3 * i + a], out.log_scale[3 * i + a]));
-    worst_opacity = std::max<double>(
-        worst_opacity, std::abs(sigmoid(in.opacity_logit[i]) - sigmoid(out.opacity_logit[i])));
+    // The opacity (linear, as the file holds it), exactly from each logit, in float32 steps of it.
+    const auto linear = [](float x) { return 1.0 / (1.0 + std::exp(-static_cast<double>(x))); };
+    const double p = linear(in.opacity_logit[i]);
+    const auto f = static_cast<float>(p);
+    const double step = static_cast<double>(std::nextafter(f, 2.0f)) - f;
+    worst_opacity = std::max(worst_opacity, std::abs(p - linear(out.opacity_logit[i])) / step);
     const auto q = unit_quat_of(in, i);
     for (std::size_t a = 0; a < 4; ++a)
       worst_rotation = std::max<double>(worst_rotation, std::abs(q[a] - out.quat_wxyz[4 * i + a]));
   }
-  std::printf("  round trip: log-scale within %u ulp, opacity within %.2g, rotation within %.2g\n",
-              scale_ulps, worst_opacity, worst_rotation);
-  EXPECT_LE(scale_ulps, 2u);
-  EXPECT_LE(worst_opacity, 1.2e-7);  // one float32 step of a value below 1
+  std::printf(
+      "  round trip: log-scale within %u ulp, opacity within %.2f ulp, rotation within %.2g\n",
+      scale_ulps, worst_opacity, worst_rotation);
+  EXPECT_LE(scale_ulps, 1u);
+  EXPECT_LE(worst_opacity, 1.0);  // the file's opacity is the correctly rounded sigmoid
   EXPECT_LE(worst_rotation, 2e-7);
 }
 
@@ -95,14 +100,20 @@ TEST(GltfSplats, FileFollowsTheExtension) {
   EXPECT_EQ(ext["colorSpace"], "srgb_rec709_display");
   std::vector<std::string> names;
   for (const auto& [k, v] : prim["attributes"].items()) names.push_back(k);
-  const std::vector<std::string> want = {
-      "COLOR_0", "KHR_gaussian_splatting:OPACITY", "KHR_gaussian_splatting:ROTATION",
-      "KHR_gaussian_splatting:SCALE", "KHR_gaussian_splatting:SH_DEGREE_0_COEF_0",
-      "KHR_gaussian_splatting:SH_DEGREE_1_COEF_0", "KHR_gaussian_splatting:SH_DEGREE_1_COEF_1",
-      "KHR_gaussian_splatting:SH_DEGREE_1_COEF_2", "KHR_gaussian_splatting:SH_DEGREE_2_COEF_0",
-      "KHR_gaussian_splatting:SH_DEGREE_2_COEF_1", "KHR_gaussian_splatting:SH_DEGREE_2_COEF_2",
-      "KHR_gaussian_splatting:SH_DEGREE_2_COEF_3", "KHR_gaussian_splatting:SH_DEGREE_2_COEF_4",
-      "POSITION"};
+  const std::vector<std::string> want = {"COLOR_0",
+                                         "KHR_gaussian_splatting:OPACITY",
+                                         "KHR_gaussian_splatting:ROTATION",
+                                         "KHR_gaussian_splatting:SCALE",
+                                         "KHR_gaussian_splatting:SH_DEGREE_0_COEF_0",
+                                         "KHR_gaussian_splatting:SH_DEGREE_1_COEF_0",
+                                         "KHR_gaussian_splatting:SH_DEGREE_1_COEF_1",
+                                         "KHR_gaussian_splatting:SH_DEGREE_1_COEF_2",
+                                         "KHR_gaussian_splatting:SH_DEGREE_2_COEF_0",
+                                         "KHR_gaussian_splatting:SH_DEGREE_2_COEF_1",
+                                         "KHR_gaussian_splatting:SH_DEGREE_2_COEF_2",
+                                         "KHR_gaussian_splatting:SH_DEGREE_2_COEF_3",
+                                         "KHR_gaussian_splatting:SH_DEGREE_2_COEF_4",
+                                         "POSITION"};
   EXPECT_EQ(names, want);
   const Json& color = j["accessors"][prim["attributes"]["COLOR_0"].get<int>()];
   EXPECT_EQ(color["componentType"], 5121);
@@ -200,8 +211,8 @@ TEST(GltfSplats, BadFilesAreRefusedWithOneLine) {
     return bytes;
   };
   {
-    Result<GaussianCloud> r = read_gltf_splats(
-        patch_float(glb, std::exp(c.log_scale[0]), -1.0f), "bad.glb", "");
+    Result<GaussianCloud> r =
+        read_gltf_splats(patch_float(glb, std::exp(c.log_scale[0]), -1.0f), "bad.glb", "");
     ASSERT_FALSE(r);
     EXPECT_NE(r.status().to_string().find("negative scale"), std::string::npos);
   }

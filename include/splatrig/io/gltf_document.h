@@ -1,6 +1,6 @@
 // splatrig/io/gltf_document.h — loading glTF 2.0 (.gltf, .glb) safely through tinygltf (Debian's
-// libtinygltf-dev), shared by the splat reader (io/gltf_splats.h) and the motion clip reader
-// (motion/gltf_clip.h).
+// libtinygltf-dev; writing is io/gltf_writer.h), shared by the splat reader (io/gltf_splats.h) and
+// the motion clip reader (motion/gltf_clip.h).
 //
 // tinygltf 2.7 trusts its input in places, so the GLB container is checked first (header,
 // lengths, chunk order), images are never decoded, a .gltf's external buffers are read only from
@@ -35,17 +35,6 @@ Result<tinygltf::Model> load_gltf(std::span<const std::byte> bytes, const std::s
 // buffer, not sparse, every value finite. `what` names it in errors ("POSITION (accessor 3): ...").
 Result<std::vector<float>> gltf_accessor_floats(const tinygltf::Model& model, int index,
                                                 int components, std::size_t max_count,
-                                                const std::string& what,
-                                                const std::string& source);
-
-// Appends `bytes` to the model's buffer 0 (created if missing; 4-byte aligned) as one buffer
-// view and one accessor (component_type, type: TINYGLTF_* constants); returns the accessor's
-// index. min/max are not set.
-int gltf_add_accessor(tinygltf::Model& model, const void* data, std::size_t bytes,
-                      int component_type, int type, std::size_t count, bool normalized);
-
-// Writes the model as GLB (binary) or as .gltf JSON with its buffers embedded (data URIs), from
-// the stream's current position. kWriteFailed when the writer or a write fails.
-Status write_gltf(const tinygltf::Model& model, std::FILE* out, bool binary);
+                                                const std::string& what, const std::string& source);
 
 }  // namespace splatrig::io
