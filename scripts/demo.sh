@@ -75,7 +75,8 @@ JSON
   --width 384 --height 512
 "$bin" animate "$out/rig" "$out/fig6_motion.json" -o "$out/demo_three_quarter.gif" --steps 12 \
   --width 384 --height 512 --yaw 55
-"$bin" export "$out/rig" -o "$out/demo.glb" --motion "$out/fig6_motion.json"
+"$bin" export "$out/rig" -o "$out/demo.glb" --mode both --motion "$out/fig6_motion.json"
+"$bin" export "$out/rig" -o "$out/demo_parts.glb" --mode parts --motion "$out/fig6_motion.json"
 
 echo
 echo "== transform / convert / info"
@@ -92,7 +93,9 @@ echo
 ls -l "$out"
 echo "== done:"
 echo "   animation:    $out/demo.gif, $out/demo.mp4 (front), $out/demo_three_quarter.gif"
-echo "   glTF:         $out/demo.glb (splats + skin + the animation, KHR_gaussian_splatting)"
+echo "   glTF:         $out/demo.glb (KHR_gaussian_splatting: the skinned splats + the animation, and"
+echo "                 the rigid parts hidden under splatrig_parts), $out/demo_parts.glb (the parts"
+echo "                 only: plays in any KHR_gaussian_splatting loader; README: Playing an export)"
 echo "   skinning:     $out/hard_vs_smooth.png (hard binding | smooth weights + DQS)"
 echo "   rig:          $out/rig/ (report: $out/rig/report/report.html), posed still $out/posed.png"
 echo "   avatar:       $avatar ($out/front.png), spin $out/spin.gif"

@@ -2,8 +2,8 @@
 #include "splatrig/handoff/gltf_avatar.h"
 
 #include <Eigen/Core>
-#include <array>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
@@ -41,18 +41,19 @@ int add_node(json& doc, json node) {
 }
 
 // The rig's joints as nodes named prefix + gltf_joint_name, parents first (tree order), each a
-// translation from its parent; then the rest joint; both under one root node (the skin's common
-// root, as glTF requires), `root` or, when null, a new node named prefix + "splatrig_root".
+// translation from its parent, under a root node that never moves: the rest joint (the unbound
+// Gaussians' joint, and the skin's common root, as glTF requires): `root` or, when null, a new
+// node named prefix + "splatrig_rest".
 struct JointNodes {
   std::array<int, kRigJointCount> of{};
-  int rest = -1, root = -1;
+  int root = -1;
 };
 
 JointNodes add_joint_nodes(json& doc, const std::array<Eigen::Vector3d, kRigJointCount>& rest,
                            const std::string& prefix, json root) {
   const rig::JointTree& tree = rig::joint_tree();
   JointNodes nodes;
-  if (root.is_null()) root = {{"name", prefix + "splatrig_root"}};
+  if (root.is_null()) root = {{"name", prefix + "splatrig_rest"}};
   nodes.root = add_node(doc, std::move(root));
   for (int k = 0; k < kRigJointCount; ++k) {
     const auto j = static_cast<std::size_t>(tree.order[static_cast<std::size_t>(k)]);
@@ -64,8 +65,6 @@ JointNodes add_joint_nodes(json& doc, const std::array<Eigen::Vector3d, kRigJoin
     const int parent = p < 0 ? nodes.root : nodes.of[static_cast<std::size_t>(p)];
     doc["nodes"][static_cast<std::size_t>(parent)]["children"].push_back(nodes.of[j]);
   }
-  nodes.rest = add_node(doc, {{"name", prefix + "splatrig_rest"}});
-  doc["nodes"][static_cast<std::size_t>(nodes.root)]["children"].push_back(nodes.rest);
   return nodes;
 }
 
@@ -84,13 +83,13 @@ Status add_skin(io::GltfWriter& w, const rig::RigData& rig, const rig::SkinWeigh
     const Eigen::Vector3f r = rest[j].cast<float>();
     ibm.insert(ibm.end(), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -r.x(), -r.y(), -r.z(), 1});
   }
-  joints.push_back(nodes.rest);
+  joints.push_back(nodes.root);
   ibm.insert(ibm.end(), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
   const int ibm_accessor =
       w.add_accessor(w.add_view(bytes_of(ibm), 0), 0, io::kGltfFloat, "MAT4", joints.size());
   doc["skins"].push_back({{"name", "rig"},
                           {"joints", std::move(joints)},
-                          {"skeleton", nodes.of[rig::kPelvis]},
+                          {"skeleton", nodes.root},
                           {"inverseBindMatrices", ibm_accessor}});
 
   Result<int> mesh = io::gltf_add_splats(w, rig.avatar, "splats");
@@ -108,7 +107,8 @@ Status add_skin(io::GltfWriter& w, const rig::RigData& rig, const rig::SkinWeigh
         auto* out = reinterpret_cast<std::uint16_t*>(dst);
         for (std::size_t i = first; i < first + count; ++i, out += 4) {
           const bool unbound = weights.is_unbound(i);
-          for (std::size_t s = 0; s < 4; ++s) {  // unused slots (weight 0) name joint 0, as glTF asks
+          for (std::size_t s = 0; s < 4;
+               ++s) {  // unused slots (weight 0) name joint 0, as glTF asks
             const std::uint16_t b = weights.bone[i][s];
             if (unbound || !(weights.weight[i][s] > 0)) {
               out[s] = unbound && s == 0 ? rest_index : std::uint16_t{0};
@@ -194,7 +194,7 @@ Status add_parts(io::GltfWriter& w, const std::vector<GaussianCloud>& parts,
                  const JointNodes& nodes) {
   for (std::size_t j = 0; j < parts.size(); ++j) {
     if (parts[j].empty()) continue;
-    const int node = j < kRigJointCount ? nodes.of[j] : nodes.rest;
+    const int node = j < kRigJointCount ? nodes.of[j] : nodes.root;
     std::string name = w.doc()["nodes"][static_cast<std::size_t>(node)]["name"].get<std::string>();
     Result<int> mesh = io::gltf_add_splats(w, parts[j], name);
     if (!mesh) return mesh.status();

@@ -125,12 +125,13 @@ Result<int> gltf_add_splats(GltfWriter& w, const GaussianCloud& c, const std::st
   // A view of n elements of `floats` floats copied from src as they are (non-finite refused).
   // A view of the cloud's own array (written as it is), once every value is known finite.
   Status first_error;
-  const auto borrowed_view = [&w, &first_error](const FloatArray& values, std::size_t floats, const char* what,
-                                        int stride) {
+  const auto borrowed_view = [&w, &first_error](const FloatArray& values, std::size_t floats,
+                                                const char* what, int stride) {
     if (const std::size_t at = first_non_finite_parallel(values.data(), values.size());
         at < values.size() && first_error)
       first_error = not_finite(at / floats, what);
-    return w.add_view(std::as_bytes(std::span(values.data(), values.size())), kGltfArrayBuffer, stride);
+    return w.add_view(std::as_bytes(std::span(values.data(), values.size())), kGltfArrayBuffer,
+                      stride);
   };
   // POSITION, with its bounds (glTF requires them).
   const float* pos = c.pos.data();
@@ -167,9 +168,8 @@ Result<int> gltf_add_splats(GltfWriter& w, const GaussianCloud& c, const std::st
     for (std::size_t a = 0; a < 3; ++a) {
       const float s = log_scale[3 * i + a];
       if (std::isnan(s)) return false;
-      dst[a] =
-          std::clamp(std::exp(s),
-                     std::numeric_limits<float>::denorm_min(), std::numeric_limits<float>::max());
+      dst[a] = std::clamp(std::exp(s), std::numeric_limits<float>::denorm_min(),
+                          std::numeric_limits<float>::max());
     }
     return true;
   });
@@ -186,8 +186,8 @@ Result<int> gltf_add_splats(GltfWriter& w, const GaussianCloud& c, const std::st
   attributes[sh_attribute(0, 0)] =
       w.add_accessor(borrowed_view(c.sh_dc, 3, "colour (f_dc)", 0), 0, kGltfFloat, "VEC3", n);
   if (k > 0) {
-    const int view = borrowed_view(c.sh_rest, 3 * k, "SH coefficient",
-                                 static_cast<int>(3 * k * sizeof(float)));
+    const int view =
+        borrowed_view(c.sh_rest, 3 * k, "SH coefficient", static_cast<int>(3 * k * sizeof(float)));
     for (int l = 1; l <= c.sh_degree; ++l)
       for (int coef = 0; coef <= 2 * l; ++coef)
         attributes[sh_attribute(l, coef)] =

@@ -3,7 +3,8 @@
 // BVH clip transferred onto it, and its own GT poses as key frames), in the three modes. Each
 // file reads back (the rest avatar: exactly in skin and both, as a set in parts), holds both
 // animations with their key counts, and in parts mode one primitive per bound joint.
-// CI exports one avatar; SPLATRIG_EXPORT_AVATARS=all every avatar (bench/export_sweep.sh).
+// CI exports one avatar; SPLATRIG_EXPORT_AVATARS=all every avatar, and SPLATRIG_EXPORT_KEEP=DIR
+// keeps the files there as <avatar>_<mode>.glb (bench/export_sweep.sh validates them).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -54,29 +55,44 @@ TEST(GltfAvatarShared, EveryModeWithTwoMotionsOnTheSharedAvatars) {
   for (const std::string& name : avatars_to_export(shared)) {
     SCOPED_TRACE(name);
     testing::TempDir dir;
-    Result<eval::GtAvatar> gt = eval::read_gt_avatar((shared / "data/avatars" / name).string());
-    ASSERT_TRUE(gt) << gt.status().to_string();
-    // The rig: true skeleton, contact-aware binding, smooth weights.
-    rig::RigData rig;
-    rig.avatar = gt->cloud;
-    rig.skeleton = gt->skeleton;
-    Result<rig::ContactBinding> bound =
-        rig::bind_contact_aware(rig.avatar, rig.skeleton, rig::kDefaultBoneSet, {});
-    ASSERT_TRUE(bound) << bound.status().to_string();
-    rig.binding = bound->binding;
-    Result<rig::SkinWeights> weights =
-        rig::smooth_weights(rig.avatar.pos, rig.binding, rig.skeleton, {}, bound->ruled_out);
-    ASSERT_TRUE(weights) << weights.status().to_string();
-    rig.weights = std::move(*weights);
-    ASSERT_TRUE(rig::write_rig_dir(rig, dir.file("rig")));
-    // Motion 1: the clip transferred; motion 2: the GT poses, one key frame per second.
-    auto run = run_cli({"transfer", clip, "--rig", dir.file("rig"), "-o", dir.file("walk.json")});
-    ASSERT_EQ(run.exit_code, 0) << run.err;
-    rig::Motion poses;
+    const std::filesystem::path folder = shared / "data/avatars" / name;
+    rig::Motion poses;  // motion 2: the GT poses, one key frame per second, or a wave
     poses.fps = 1;
     poses.frames.push_back({});
-    for (const eval::GtPose& p : gt->poses)
-      poses.frames.push_back({motion::pose_to_commands(eval::pose_from_gt(*gt, p))});
+    if (std::filesystem::exists(folder / "weights.bin")) {
+      // A skinned GT avatar: true skeleton, contact-aware binding, smooth weights, as bind does.
+      Result<eval::GtAvatar> gt = eval::read_gt_avatar(folder.string());
+      ASSERT_TRUE(gt) << gt.status().to_string();
+      rig::RigData rig;
+      rig.avatar = gt->cloud;
+      rig.skeleton = gt->skeleton;
+      Result<rig::ContactBinding> bound =
+          rig::bind_contact_aware(rig.avatar, rig.skeleton, rig::kDefaultBoneSet, {});
+      ASSERT_TRUE(bound) << bound.status().to_string();
+      rig.binding = bound->binding;
+      Result<rig::SkinWeights> weights =
+          rig::smooth_weights(rig.avatar.pos, rig.binding, rig.skeleton, {}, bound->ruled_out);
+      ASSERT_TRUE(weights) << weights.status().to_string();
+      rig.weights = std::move(*weights);
+      ASSERT_TRUE(rig::write_rig_dir(rig, dir.file("rig")));
+      for (const eval::GtPose& p : gt->poses)
+        poses.frames.push_back({motion::pose_to_commands(eval::pose_from_gt(*gt, p))});
+    } else {
+      // A GT skeleton without a skin (the procedural humanoid): bound by the CLI.
+      const auto run =
+          run_cli({"bind", (folder / "avatar.ply").string(), (folder / "gt.json").string(), "-o",
+                   dir.file("rig"), "--no-align"});
+      ASSERT_EQ(run.exit_code, 0) << run.err;
+      poses.frames.push_back(
+          {{{.joint = 11, .axis = Eigen::Vector3d::UnitZ(), .angle_deg = 80, .axis_name = 'z'},
+            {.joint = 26, .axis = Eigen::Vector3d::UnitX(), .angle_deg = 60, .axis_name = 'x'}}});
+    }
+    Result<rig::RigData> read = rig::read_rig_dir(dir.file("rig"));
+    ASSERT_TRUE(read) << read.status().to_string();
+    const rig::RigData& rig = *read;
+    // Motion 1: the clip transferred.
+    auto run = run_cli({"transfer", clip, "--rig", dir.file("rig"), "-o", dir.file("walk.json")});
+    ASSERT_EQ(run.exit_code, 0) << run.err;
     ASSERT_TRUE(rig::write_motion_json(poses, dir.file("gt_poses.json")));
     Result<rig::Motion> walk = rig::read_motion_json(dir.file("walk.json"));
     ASSERT_TRUE(walk);
@@ -127,9 +143,13 @@ TEST(GltfAvatarShared, EveryModeWithTwoMotionsOnTheSharedAvatars) {
             worst = std::max<double>(worst, std::abs(a[c][i] - b[c][i]));
         EXPECT_LT(worst, 1e-6);
       }
+      if (const char* keep = std::getenv("SPLATRIG_EXPORT_KEEP"))
+        std::filesystem::copy_file(out, std::filesystem::path(keep) / (name + "_" + mode + ".glb"),
+                                   std::filesystem::copy_options::overwrite_existing);
       std::printf("  %s %s: %zu Gaussians, %zu splat primitives, %zu + %zu keys, %.1f MB\n",
                   name.c_str(), mode, back->size(), splat_meshes, static_cast<std::size_t>(keys(0)),
                   static_cast<std::size_t>(keys(1)), static_cast<double>(glb.size()) / 1e6);
+      std::fflush(stdout);  // before the next CLI run forks
     }
   }
 }

@@ -63,13 +63,14 @@ std::vector<std::byte> encode(const rig::RigData& rig, const rig::Motion& motion
   });
 }
 
-// The file node of each rig joint by its name (prefix + gltf_joint_name), and of the rest joint.
-std::vector<int> joint_nodes(const tinygltf::Model& m, const std::string& prefix) {
+// The file node of each rig joint by its name (prefix + gltf_joint_name), and of the rest joint
+// (the root: rest_name).
+std::vector<int> joint_nodes(const tinygltf::Model& m, const std::string& prefix,
+                             const std::string& rest_name = "splatrig_rest") {
   std::vector<int> out(rig::kRigJointCount + 1, -1);
   for (std::size_t n = 0; n < m.nodes.size(); ++n)
     for (int j = 0; j <= rig::kRigJointCount; ++j)
-      if (m.nodes[n].name ==
-          prefix + (j < rig::kRigJointCount ? gltf_joint_name(j) : "splatrig_rest"))
+      if (m.nodes[n].name == (j < rig::kRigJointCount ? prefix + gltf_joint_name(j) : rest_name))
         out[static_cast<std::size_t>(j)] = static_cast<int>(n);
   return out;
 }
@@ -95,6 +96,10 @@ TEST(GltfAvatar, PlayerSkinningIsOurs) {
   const tinygltf::Skin& skin = m.skins[0];
   ASSERT_EQ(skin.joints.size(), static_cast<std::size_t>(rig::kRigJointCount + 1));
   EXPECT_EQ(m.nodes[static_cast<std::size_t>(skin.joints[0])].name, "hips");
+  // The skeleton root: the rest joint, the common root of every joint (as glTF requires).
+  ASSERT_GE(skin.skeleton, 0);
+  EXPECT_EQ(m.nodes[static_cast<std::size_t>(skin.skeleton)].name, "splatrig_rest");
+  EXPECT_EQ(skin.joints.back(), skin.skeleton);
   const tinygltf::Primitive& prim = m.meshes[0].primitives[0];
   const auto joints = raw<std::uint16_t>(m, prim.attributes.at("JOINTS_0"), 4);
   const auto weights = raw<float>(m, prim.attributes.at("WEIGHTS_0"), 4);
@@ -254,7 +259,8 @@ TEST(GltfAvatar, BothHidesThePartsAndDrivesBothTrees) {
   ASSERT_EQ(m.skins.size(), 1u);
   EXPECT_NE(std::find(m.extensionsUsed.begin(), m.extensionsUsed.end(), "KHR_node_visibility"),
             m.extensionsUsed.end());
-  const std::vector<int> skin_nodes = joint_nodes(m, ""), part_nodes = joint_nodes(m, "parts_");
+  const std::vector<int> skin_nodes = joint_nodes(m, ""),
+                         part_nodes = joint_nodes(m, "parts_", "splatrig_parts");
   int group = -1;
   for (std::size_t n = 0; n < m.nodes.size(); ++n)
     if (m.nodes[n].name == "splatrig_parts") group = static_cast<int>(n);

@@ -4,23 +4,24 @@
 //
 // Joints: the rig's 41 joints as nodes in tree order (the pelvis first, parents before
 // children), each named with its VRM humanoid bone name where it has one ("hips", "spine",
-// "leftUpperArm", ...) and its own name otherwise ("left_eye_inner"); then "splatrig_rest", a
-// joint that never moves (the Gaussians the rig leaves unbound). A joint's rest transform is a
-// pure translation from its parent (the rig's rest rotations are the identity).
+// "leftUpperArm", ...) and its own name otherwise ("left_eye_inner"), under the root
+// "splatrig_rest", a joint that never moves (the Gaussians the rig leaves unbound; the skin's
+// common root). A joint's rest transform is a pure translation from its parent (the rig's rest
+// rotations are the identity).
 //
 // Modes:
 //   skin   the joints, then the node "splats" holding all the splats with skin 0: inverse bind
 //          matrices translate by minus each joint's rest position; JOINTS_0 (unsigned short,
 //          indices into the skin's joints) and WEIGHTS_0 (float, summing to 1) are the rig's
 //          smooth weights (4 influences, each bone given to the joint that carries it). Needs
-//          smooth weights. Scene roots: the splat node, the pelvis, the rest joint.
+//          smooth weights. Scene roots: the splat node and the rest joint.
 //   parts  the joints, each holding as its mesh the Gaussians whose bound bone (the hard binding)
 //          it carries, in its own frame (its rest position subtracted); the unbound on the rest
 //          joint. Any KHR_gaussian_splatting loader animates these through node transforms: the
 //          look of `--skinning hard`.
-//   both   skin, plus the parts under their own joint copy (names prefixed "parts_") under the
-//          node "splatrig_parts", hidden with KHR_node_visibility {"visible": false}: users
-//          show it (and hide "splats") where a loader cannot skin splats.
+//   both   skin, plus the parts on their own joint copy (names prefixed "parts_") whose root,
+//          "splatrig_parts", is hidden with KHR_node_visibility {"visible": false}: users show
+//          it (and hide "splats") where a loader cannot skin splats.
 //
 // Each motion is one animation named after it: per frame (at its own time, or resampled at
 // ExportOptions::fps), LINEAR, a rotation channel for every joint whose local rotation ever
