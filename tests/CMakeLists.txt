@@ -15,3 +15,12 @@ file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_test.cp
 foreach(src ${test_sources})
   splatrig_add_test(${src})
 endforeach()
+
+# The engine hand-off checks on our glTF files: the Khronos glTF validator, PlayCanvas
+# splat-transform, and Babylon.js in Debian's headless Chromium (tests/handoff/engines/: npm
+# packages fetched into a cache by scripts/fetch_npm_tools.sh; exit 77, a skip, without node, the
+# npm registry or the packages; without Chromium only the Babylon.js steps are skipped).
+add_test(NAME handoff.EngineChecks
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/handoff/engines/run_checks.sh
+                 $<TARGET_FILE:splatrig_cli> ${CMAKE_CURRENT_BINARY_DIR}/engines)
+set_tests_properties(handoff.EngineChecks PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

@@ -1,7 +1,9 @@
 // Safe glTF loading through tinygltf (gltf_document.h).
 #include "splatrig/io/gltf_document.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -128,9 +130,29 @@ Result<std::vector<float>> gltf_accessor_floats(const tinygltf::Model& m, int in
   const tinygltf::Accessor& a = m.accessors[static_cast<std::size_t>(index)];
   const std::string name = what + " (accessor " + std::to_string(index) + ")";
   if (a.sparse.isSparse) return bad(source, name + ": sparse accessors are not supported");
-  if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
-    return bad(source, name + ": expected float components (5126), found " +
-                           std::to_string(a.componentType));
+  // Float, or normalised integers (glTF's quantized forms: KHR_mesh_quantization, animations).
+  std::size_t component_bytes = 0;
+  switch (a.componentType) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+      component_bytes = 4;
+      break;
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      component_bytes = 1;
+      break;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      component_bytes = 2;
+      break;
+    default:
+      return bad(source, name +
+                             ": expected float (5126) or normalised 8/16-bit components, found " +
+                             std::to_string(a.componentType));
+  }
+  if (component_bytes != 4 && !a.normalized)
+    return bad(source, name +
+                           ": non-float components must be normalized integers (unnormalised "
+                           "quantization is not supported)");
   const int components = a.type == TINYGLTF_TYPE_SCALAR ? 1
                          : a.type == TINYGLTF_TYPE_VEC2 ? 2
                          : a.type == TINYGLTF_TYPE_VEC3 ? 3
@@ -147,7 +169,7 @@ Result<std::vector<float>> gltf_accessor_floats(const tinygltf::Model& m, int in
   if (v.buffer < 0 || static_cast<std::size_t>(v.buffer) >= m.buffers.size())
     return bad(source, name + ": its buffer view names no buffer");
   const std::vector<unsigned char>& data = m.buffers[static_cast<std::size_t>(v.buffer)].data;
-  const std::size_t elem = sizeof(float) * static_cast<std::size_t>(want);
+  const std::size_t elem = component_bytes * static_cast<std::size_t>(want);
   const std::size_t stride = v.byteStride == 0 ? elem : v.byteStride;
   if (stride < elem) return bad(source, name + ": byte stride below the element size");
   if (v.byteOffset > data.size() || v.byteLength > data.size() - v.byteOffset ||
@@ -156,12 +178,32 @@ Result<std::vector<float>> gltf_accessor_floats(const tinygltf::Model& m, int in
     return bad(source, name + ": reaches past the end of its buffer");
   const std::size_t start = v.byteOffset + a.byteOffset;
   std::vector<float> out(a.count * static_cast<std::size_t>(want));
-  if (stride == elem) {
+  if (component_bytes == 4 && stride == elem) {
     std::memcpy(out.data(), data.data() + start, out.size() * sizeof(float));
-  } else {
+  } else if (component_bytes == 4) {
     for (std::size_t i = 0; i < a.count; ++i)
       std::memcpy(out.data() + i * static_cast<std::size_t>(want), data.data() + start + i * stride,
                   elem);
+  } else {
+    // glTF 2.0 section 3.11: signed c / (2^(b-1) - 1) clamped at -1, unsigned c / (2^b - 1).
+    const int type = a.componentType;
+    for (std::size_t i = 0; i < a.count; ++i) {
+      const unsigned char* e = data.data() + start + i * stride;
+      for (std::size_t c = 0; c < static_cast<std::size_t>(want); ++c) {
+        float& f = out[i * static_cast<std::size_t>(want) + c];
+        if (type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) {
+          f = static_cast<float>(e[c]) / 255.0f;
+        } else if (type == TINYGLTF_COMPONENT_TYPE_BYTE) {
+          f = std::max(static_cast<float>(static_cast<std::int8_t>(e[c])) / 127.0f, -1.0f);
+        } else {
+          std::uint16_t u;
+          std::memcpy(&u, e + 2 * c, 2);
+          f = type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                  ? static_cast<float>(u) / 65535.0f
+                  : std::max(static_cast<float>(static_cast<std::int16_t>(u)) / 32767.0f, -1.0f);
+        }
+      }
+    }
   }
   for (const float f : out)
     if (!std::isfinite(f)) return bad(source, name + ": a value is not finite");

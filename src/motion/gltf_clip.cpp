@@ -25,7 +25,8 @@ Status bad(const std::string& source, const std::string& message) {
   return format_error(message).with_file(source);
 }
 
-// An accessor of float components as doubles (io::gltf_accessor_floats' checks).
+// An accessor of float (or normalised integer) components as doubles (io::gltf_accessor_floats'
+// checks).
 Result<std::vector<double>> read_doubles(const tinygltf::Model& m, int index, int want,
                                          const std::string& what, const std::string& source) {
   Result<std::vector<float>> f = io::gltf_accessor_floats(m, index, want, kGltfMaxKeys, what, source);

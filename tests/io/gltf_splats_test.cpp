@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "splatrig/core/synthetic_cloud.h"
+#include "splatrig/io/gltf_writer.h"
 #include "splatrig/io/splat_file.h"
 #include "test_support.h"
 
@@ -147,6 +148,54 @@ TEST(GltfSplats, NodeTransformsAreApplied) {
       << bad.status().to_string();
 }
 
+// Quantized writers store rotations, scales and opacities as normalised integers (glTF's
+// dequantisation: signed c / 32767 or c / 127 clamped at -1, unsigned c / 65535 or c / 255).
+TEST(GltfSplats, NormalisedIntegerAttributesAreDequantised) {
+  GltfWriter w("test");
+  const std::vector<float> pos = {0, 1, 2, -1, 0.5f, 3}, dc = {0.1f, 0.2f, 0.3f, -0.1f, 0, 0.5f},
+                           scale = {0.01f, 0.02f, 0.03f, 0.5f, 0.25f, 0.125f};
+  const std::vector<std::int16_t> rot = {0, 0, 0, 32767, -32768, 0, 0, 0};  // xyzw: identity, -x
+  const std::vector<std::uint8_t> opacity = {255, 51, 0, 0};  // 1, 0.2 (padded to 4 bytes)
+  const auto view = [&w](const auto& v) {
+    return w.add_view(std::as_bytes(std::span(v.data(), v.size())), kGltfArrayBuffer);
+  };
+  nlohmann::json attributes = {
+      {"POSITION", w.add_accessor(view(pos), 0, kGltfFloat, "VEC3", 2)},
+      {"KHR_gaussian_splatting:ROTATION", w.add_accessor(view(rot), 0, 5122, "VEC4", 2, true)},
+      {"KHR_gaussian_splatting:SCALE", w.add_accessor(view(scale), 0, kGltfFloat, "VEC3", 2)},
+      {"KHR_gaussian_splatting:OPACITY",
+       w.add_accessor(view(opacity), 0, kGltfUnsignedByte, "SCALAR", 2, true)},
+      {"KHR_gaussian_splatting:SH_DEGREE_0_COEF_0",
+       w.add_accessor(view(dc), 0, kGltfFloat, "VEC3", 2)}};
+  w.doc()["accessors"][0]["min"] = {-1, 0.5, 2};
+  w.doc()["accessors"][0]["max"] = {0, 1, 3};
+  w.doc()["meshes"] = Json::array(
+      {{{"primitives",
+         Json::array({{{"mode", 0},
+                       {"attributes", attributes},
+                       {"extensions", {{"KHR_gaussian_splatting", {{"kernel", "ellipse"}}}}}}})}}});
+  w.doc()["nodes"] = Json::array({{{"mesh", 0}}});
+  w.doc()["scenes"] = Json::array({{{"nodes", {0}}}});
+  w.doc()["extensionsUsed"] = {"KHR_gaussian_splatting"};
+  const std::vector<std::byte> glb =
+      testing::capture([&](std::FILE* f) { return w.write(f, true); });
+  Result<GaussianCloud> c = read_gltf_splats(glb, "q.glb", "");
+  ASSERT_TRUE(c) << c.status().to_string();
+  ASSERT_EQ(c->size(), 2u);
+  EXPECT_EQ(std::vector<float>(c->quat_wxyz.begin(), c->quat_wxyz.end()),
+            (std::vector<float>{1, 0, 0, 0, 0, -1, 0, 0}));
+  EXPECT_NEAR(sigmoid(c->opacity_logit[0]), 1.0f, 1e-6);
+  EXPECT_NEAR(sigmoid(c->opacity_logit[1]), 0.2f, 1e-6);
+  EXPECT_EQ(std::vector<float>(c->pos.begin(), c->pos.end()), pos);
+  // Integers that are not normalised are refused, naming the accessor.
+  w.doc()["accessors"][1].erase("normalized");
+  const std::vector<std::byte> bad =
+      testing::capture([&](std::FILE* f) { return w.write(f, true); });
+  Result<GaussianCloud> r = read_gltf_splats(bad, "q.glb", "");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.status().message().find("normalized"), std::string::npos) << r.status().message();
+}
+
 TEST(GltfSplats, BadFilesAreRefusedWithOneLine) {
   const Json good = Json::parse(text_of(encode(cloud(1, 20), false)));
   const auto refused = [](const Json& j, const std::string& want) {
@@ -192,10 +241,12 @@ TEST(GltfSplats, BadFilesAreRefusedWithOneLine) {
     refused(j, "past the end");
   }
   {
-    Json j = good;  // quantised components are not read yet: said so
+    Json j = good;  // integers must be normalised; 32-bit integers are not glTF vertex data
     const int a = j[Json::json_pointer(prim + "/attributes/KHR_gaussian_splatting:OPACITY")];
     j["accessors"][a]["componentType"] = 5121;
-    refused(j, "expected float components");
+    refused(j, "must be normalized");
+    j["accessors"][a]["componentType"] = 5125;
+    refused(j, "expected float (5126) or normalised");
   }
   // Values: a negative scale, an opacity above 1 (the buffer rewritten through a round trip of
   // a cloud whose values are then patched in the binary).

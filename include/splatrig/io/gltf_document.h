@@ -30,7 +30,9 @@ inline constexpr std::size_t kGltfMaxBytes = std::size_t{1} << 30;
 Result<tinygltf::Model> load_gltf(std::span<const std::byte> bytes, const std::string& source,
                                   const std::string& base_dir);
 
-// Accessor `index` as floats, [count, components]: float components (5126) only, SCALAR (1),
+// Accessor `index` as floats, [count, components]: float components (5126), or normalised
+// 8/16-bit integers (5120-5123 with "normalized": glTF's dequantisation, signed c/127 or
+// c/32767 clamped at -1, unsigned c/255 or c/65535), SCALAR (1),
 // VEC2..VEC4 (2..4) matching `components`, 1..max_count elements, inside its buffer view and
 // buffer, not sparse, every value finite. `what` names it in errors ("POSITION (accessor 3): ...").
 Result<std::vector<float>> gltf_accessor_floats(const tinygltf::Model& model, int index,

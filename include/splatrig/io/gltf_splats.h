@@ -42,8 +42,8 @@ namespace splatrig::io {
 // translation: the Gaussians and their SH are transformed exactly). Several primitives are
 // concatenated in node order (at the lowest SH degree among them). Untrusted input is safe
 // (gltf_document.h). Errors are kBadFormat naming `source` and what is wrong: no splat primitive, a
-// primitive not POINTS, an unknown kernel, a missing or misshapen attribute (float components only
-// for now), counts that disagree, a negative scale, an opacity outside 0..1, a zero quaternion, a
+// primitive not POINTS, an unknown kernel, a missing or misshapen attribute (float, or normalised
+// 8/16-bit integers as quantized writers store rotations, scales and opacities), counts that disagree, a negative scale, an opacity outside 0..1, a zero quaternion, a
 // node transform that is not a similarity. warnings (optional): e.g. colours in a linear colour
 // space.
 Result<GaussianCloud> read_gltf_splats(std::span<const std::byte> bytes, const std::string& source,
