@@ -1,5 +1,5 @@
-// Decode / encode throughput of the compressed .ply, .splat and glTF (KHR_gaussian_splatting GLB)
-// formats, 1M Gaussians, from and to memory (decoders read a byte buffer; encoders write to
+// Decode / encode throughput of the compressed .ply, .splat, glTF (KHR_gaussian_splatting GLB)
+// and .spz formats, 1M Gaussians, from and to memory (decoders read a byte buffer; encoders write to
 // /dev/null), single-threaded.
 #include <benchmark/benchmark.h>
 
@@ -12,6 +12,7 @@
 #include "splatrig/io/gltf_splats.h"
 #include "splatrig/io/ply_header.h"
 #include "splatrig/io/splat_format.h"
+#include "splatrig/io/spz.h"
 
 namespace {
 
@@ -125,5 +126,34 @@ void BM_GlbEncode(benchmark::State& state) {
   encode_bench(state, write_glb, cloud(degree), glb_file(degree).size());
 }
 BENCHMARK(BM_GlbEncode)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+Status write_spz3(const GaussianCloud& c, std::FILE* f) { return io::write_spz(c, f, {.version = 3}); }
+Status write_spz4(const GaussianCloud& c, std::FILE* f) { return io::write_spz(c, f, {.version = 4}); }
+
+const std::vector<std::byte>& spz_file(int version) {
+  static const auto v3 = encode(write_spz3, cloud(3));
+  static const auto v4 = encode(write_spz4, cloud(3));
+  return version == 3 ? v3 : v4;
+}
+
+// Arg: spz version (3: gzip, 4: ZSTD streams), SH3. Throughput in bytes of decoded cloud (the
+// issue's unit: "GB/s of output").
+void BM_SpzDecode(benchmark::State& state) {
+  const auto& bytes = spz_file(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    auto c = io::read_spz(bytes);
+    if (!c) state.SkipWithError(c.status().to_string().c_str());
+    benchmark::DoNotOptimize(c->pos.data());
+  }
+  report(state, cloud(3).byte_size());
+  state.counters["file_MB"] = static_cast<double>(bytes.size()) / 1e6;
+}
+BENCHMARK(BM_SpzDecode)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SpzEncode(benchmark::State& state) {
+  const int version = static_cast<int>(state.range(0));
+  encode_bench(state, version == 3 ? write_spz3 : write_spz4, cloud(3), spz_file(version).size());
+}
+BENCHMARK(BM_SpzEncode)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

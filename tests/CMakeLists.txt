@@ -9,7 +9,7 @@ add_library(splatrig_test_support STATIC support/test_support.cpp)
 target_include_directories(splatrig_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(splatrig_test_support PUBLIC splatrig GTest::gtest)
 target_compile_definitions(splatrig_test_support PUBLIC
-  SPLATRIG_CLI_PATH="$<TARGET_FILE:splatrig_cli>")
+  SPLATRIG_CLI_PATH="$<TARGET_FILE:splatrig_cli>" SPLATRIG_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_test.cpp)
 foreach(src ${test_sources})

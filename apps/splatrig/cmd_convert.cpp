@@ -31,7 +31,8 @@ void add_convert_command(CLI::App& app, Action& run) {
   CLI::App* sub = app.add_subcommand(
       "convert", "Convert between splat formats, chosen by extension: .ply (INRIA), "
                  ".compressed.ply (PlayCanvas, lossy), .splat (SH above degree 0 dropped), "
-                 ".glb / .gltf (glTF KHR_gaussian_splatting, float32).");
+                 ".glb / .gltf (glTF KHR_gaussian_splatting, float32), .spz (Niantic, lossy: "
+                 "versions 2-4 read, version 4 written).");
   sub->add_option("IN", args->input, "Input splat file")->required();
   sub->add_option("OUT", args->output, "Output splat file (written atomically)")->required();
   sub->footer(kExitCodeHelp);

@@ -71,6 +71,11 @@ int run_info(const InfoArgs& a) {
     j["robust_center"] = ext.center;
     j["robust_extent"] = ext.extent;
     j["properties"] = info.properties;
+    if (!info.fields.empty()) {
+      nlohmann::ordered_json fields = nlohmann::ordered_json::object();
+      for (const auto& [name, value] : info.fields) fields[name] = value;
+      j["format_fields"] = fields;
+    }
     j["warnings"] = info.warnings;
     std::printf("%s\n", j.dump(2).c_str());
     return kExitOk;
@@ -84,6 +89,12 @@ int run_info(const InfoArgs& a) {
   std::printf("file:          %s\n", a.input.c_str());
   std::printf("format:        %s, %llu bytes\n", io::splat_format_name(info.format),
               static_cast<unsigned long long>(info.file_bytes));
+  if (!info.fields.empty()) {
+    std::string header;
+    for (const auto& [name, value] : info.fields)
+      header += (header.empty() ? "" : " ") + name + "=" + value;
+    std::printf("header:        %s\n", header.c_str());
+  }
   std::printf("gaussians:     %zu\n", c.size());
   std::printf("sh degree:     %d\n", c.sh_degree);
   std::printf("bbox:          %s .. %s\n", v3(box.min).c_str(), v3(box.max).c_str());

@@ -11,7 +11,7 @@ int main(int argc, char** argv) {
       "splatrig " SPLATRIG_VERSION
       " — rig and animate 3D Gaussian Splatting human avatars.\n"
       "Reads INRIA 3DGS .ply (SH degree 0-3, ascii/binary), PlayCanvas compressed .ply, .splat "
-      "and glTF splats (.glb, .gltf); writes them all. Renders PNG/JPEG images and GIF/MP4 "
+      "glTF splats (.glb, .gltf) and Niantic .spz; writes them all. Renders PNG/JPEG images and GIF/MP4 "
       "turntables; exports rigged, animated avatars as glTF.",
       "splatrig"};
   app.set_version_flag("--version", "splatrig " SPLATRIG_VERSION);

@@ -1,22 +1,29 @@
 #include "splatrig/io/splat_file.h"
 
-#include "splatrig/io/compressed_ply.h"
 #include <filesystem>
 
+#include "splatrig/io/compressed_ply.h"
 #include "splatrig/io/file_bytes.h"
 #include "splatrig/io/gltf_splats.h"
 #include "splatrig/io/inria_ply.h"
 #include "splatrig/io/ply_header.h"
 #include "splatrig/io/splat_format.h"
+#include "splatrig/io/spz.h"
 
 namespace splatrig::io {
 
 const char* splat_format_name(SplatFormat format) {
   switch (format) {
-    case SplatFormat::kInriaPly: return "INRIA 3DGS ply";
-    case SplatFormat::kCompressedPly: return "PlayCanvas compressed ply";
-    case SplatFormat::kSplat: return "antimatter15 splat";
-    case SplatFormat::kGltf: return "glTF KHR_gaussian_splatting";
+    case SplatFormat::kInriaPly:
+      return "INRIA 3DGS ply";
+    case SplatFormat::kCompressedPly:
+      return "PlayCanvas compressed ply";
+    case SplatFormat::kSplat:
+      return "antimatter15 splat";
+    case SplatFormat::kGltf:
+      return "glTF KHR_gaussian_splatting";
+    case SplatFormat::kSpz:
+      return "Niantic spz";
   }
   return "?";
 }
@@ -73,8 +80,23 @@ Result<LoadedSplats> read_splat_bytes(std::span<const std::byte> bytes, const st
       out.info.format = SplatFormat::kGltf;
       return out;
     }
+    if (ext == ".spz") {
+      LoadedSplats out;
+      SpzHeader h;
+      Result<GaussianCloud> cloud = read_spz(bytes, &h, &out.info.warnings);
+      if (!cloud) return cloud.status();
+      out.cloud = std::move(cloud).value();
+      out.info.format = SplatFormat::kSpz;
+      char flags[8];
+      std::snprintf(flags, sizeof flags, "0x%02x", h.flags);
+      out.info.fields = {{"version", std::to_string(h.version)},
+                         {"sh_degree", std::to_string(h.sh_degree)},
+                         {"fractional_bits", std::to_string(h.fractional_bits)},
+                         {"flags", std::string(flags) + (h.flags & 1 ? " (antialiased)" : "")}};
+      return out;
+    }
     return format_error("unknown splat file extension '" + ext +
-                        "' (supported: .ply, .splat, .glb, .gltf)");
+                        "' (supported: .ply, .splat, .glb, .gltf, .spz)");
   }();
   if (!r) return r.status().with_file(name);
   r->info.file_bytes = bytes.size();
@@ -93,15 +115,17 @@ Result<LoadedSplats> read_splat_file(const std::string& path) {
 
 Status write_splat_file(const GaussianCloud& cloud, const std::string& path) {
   const std::string ext = lower_extension(path);
-  if (ext != ".ply" && ext != ".splat" && ext != ".glb" && ext != ".gltf")
-    return usage_error("cannot write '" + ext + "' files (supported: .ply, .splat, .glb, .gltf)")
+  if (ext != ".ply" && ext != ".splat" && ext != ".glb" && ext != ".gltf" && ext != ".spz")
+    return usage_error("cannot write '" + ext +
+                       "' files (supported: .ply, .splat, .glb, .gltf, .spz)")
         .with_file(path);
   if (Status s = cloud.validate(); !s) return std::move(s).with_file(path);
-  const bool compressed = path.size() >= 15 && lower_extension(path.substr(0, path.size() - 4)) ==
-                                                  ".compressed";
+  const bool compressed =
+      path.size() >= 15 && lower_extension(path.substr(0, path.size() - 4)) == ".compressed";
   return write_file_atomic(path, [&](std::FILE* out) {
     if (ext == ".splat") return write_splat(cloud, out);
     if (ext == ".glb" || ext == ".gltf") return write_gltf_splats(cloud, out, ext == ".glb");
+    if (ext == ".spz") return write_spz(cloud, out);
     return compressed ? write_compressed_ply(cloud, out) : write_inria_ply(cloud, out);
   });
 }

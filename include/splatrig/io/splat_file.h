@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "splatrig/core/gaussian_cloud.h"
@@ -17,6 +18,7 @@ enum class SplatFormat {
   kCompressedPly,  // PlayCanvas / SuperSplat compressed .ply (read only)
   kSplat,          // antimatter15 .splat, 32 bytes per Gaussian
   kGltf,           // glTF 2.0 .glb / .gltf with KHR_gaussian_splatting (gltf_splats.h)
+  kSpz,            // Niantic .spz, versions 2-4 (spz.h)
 };
 const char* splat_format_name(SplatFormat format);
 
@@ -26,6 +28,8 @@ struct SplatFileInfo {
   std::uint64_t file_bytes = 0;
   std::vector<std::string> properties;  // vertex properties in file order (PLY formats)
   std::vector<std::string> warnings;    // e.g. ignored unknown properties
+  // The format's own header fields, name and value ("version" "4", "fractional bits" "12").
+  std::vector<std::pair<std::string, std::string>> fields;
 };
 
 struct LoadedSplats {
@@ -36,7 +40,7 @@ struct LoadedSplats {
 // Reads any supported file. `.ply` → INRIA or compressed by the header's content; `.splat` →
 // antimatter15 (rejected if the content is a PLY, or not a whole number of 32-byte records);
 // `.glb` / `.gltf` → KHR_gaussian_splatting primitives (a .gltf's external buffers are read from
-// beside it).
+// beside it); `.spz` → Niantic spz v2-v4.
 // Every error names the file and, where known, the byte offset or header line.
 Result<LoadedSplats> read_splat_file(const std::string& path);
 
@@ -47,7 +51,7 @@ Result<LoadedSplats> read_splat_bytes(std::span<const std::byte> bytes, const st
 
 // Writes by extension: `.ply` → INRIA binary little-endian, `.compressed.ply` → PlayCanvas
 // compressed (lossy), `.splat` → antimatter15 (SH bands above 0 dropped), `.glb` / `.gltf` →
-// KHR_gaussian_splatting (the .gltf with its buffer embedded).
+// KHR_gaussian_splatting (the .gltf with its buffer embedded), `.spz` → spz version 4 (lossy).
 // All or nothing (temporary file + rename).
 Status write_splat_file(const GaussianCloud& cloud, const std::string& path);
 
