@@ -14,6 +14,8 @@
 #        Transform.PLY = Euler (0, 0, 180)): its PLY is ours with x, y negated, the rotation
 #        composed with that turn and the SH of odd order m negated; the comparison applies that
 #        exactly (--frame rz180).
+#  (vi)  .spz: splat-transform's decoding of our .spz (v4) equals ours, and our decoding of its
+#        .spz equals its own (positions, scales, SH exact; the rest within float rounding).
 #  (iii) splat-transform writes a GLB from our PLY; `splatrig convert` reads it back; compared
 #        with the input PLY (the same 180-degree turn; opacity compared linear, as glTF stores it).
 #  (iv)  with Chromium: Babylon.js loads our GLB (babylon_render.mjs) and must see every splat; its
@@ -189,6 +191,22 @@ if run_quiet "${st[@]}" "$cloud" "$work/theirs.glb"; then
   fi
 else
   failed "(iii) splat-transform could not write a GLB from our PLY"
+fi
+
+step "(vi) .spz both ways: splat-transform decodes our spz as we do, and we decode its spz as it does"
+if run_quiet "$bin" convert "$cloud" "$work/ours.spz" && run_quiet "$bin" convert "$work/ours.spz" "$work/ours_spz.ply" &&
+   run_quiet "${st[@]}" "$work/ours.spz" "$work/theirs_of_ours_spz.ply"; then
+  check "(vi) our spz, decoded by splat-transform" node "$here/compare_ply.mjs" \
+    "$work/ours_spz.ply" "$work/theirs_of_ours_spz.ply" --opacity linear --label "our spz"
+else
+  failed "(vi) our spz: splatrig or splat-transform could not convert it"
+fi
+if run_quiet "${st[@]}" "$cloud" "$work/theirs.spz" && run_quiet "${st[@]}" "$work/theirs.spz" "$work/theirs_spz.ply" &&
+   run_quiet "$bin" convert "$work/theirs.spz" "$work/ours_of_theirs_spz.ply"; then
+  check "(vi) splat-transform's spz, decoded by splatrig" node "$here/compare_ply.mjs" \
+    "$work/theirs_spz.ply" "$work/ours_of_theirs_spz.ply" --opacity linear --label "their spz"
+else
+  failed "(vi) splat-transform's spz: it or splatrig could not convert it"
 fi
 
 step "(iv) splatrig's CPU render of the cloud (Babylon's below)"
