@@ -1,4 +1,4 @@
-// splatrig animate RIG_DIR MOTION.json -o anim.gif|anim.mp4|frames/ [--steps N]
+// splatrig animate RIG_DIR MOTION.json -o anim.gif|anim.mp4|frames/ [--ply|--spz] [--steps N]
 //   [--interp slerp|angle] [--fps F] [--frames-dir DIR] [--width W --height H]
 //   [--background R,G,B] [--sh-degree N] [--threads N]
 #include <chrono>
@@ -14,6 +14,7 @@
 #include "render_settings.h"
 #include "rig_common.h"
 #include "splatrig/io/image.h"
+#include "splatrig/io/splat_sequence.h"
 #include "splatrig/render/renderer.h"
 #include "splatrig/rig/motion.h"
 #include "splatrig/rig/pose.h"
@@ -30,6 +31,7 @@ struct AnimateArgs {
   int steps = 0;   // 0: 10 for key-frame motions; timed motions (frames with "t") are resampled
   double fps = 0;  // 0: the motion's fps × steps (timed motions: the motion's fps)
   double yaw = 0;
+  bool ply = false, spz = false;  // a splat sequence instead of pictures
   RenderSettings settings;
 };
 
@@ -40,9 +42,45 @@ Result<rig::Interpolation> parse_interp(const std::string& text) {
   return m;
 }
 
+// --ply / --spz: every pose written as a splat file into the -o directory, nothing rendered.
+int write_splat_sequence(const AnimateArgs& a, const rig::RigData& r,
+                         const std::vector<rig::Pose>& poses, rig::Skinning skin, double fps) {
+  const std::string extension = a.spz ? ".spz" : ".ply";
+  Result<std::unique_ptr<io::SplatSequenceWriter>> seq =
+      io::SplatSequenceWriter::open(a.output, extension);
+  if (!seq) return report(seq.status());
+  const bool hard = skin == rig::Skinning::kHard || !r.weights;
+  const auto rest = rig::rig_joint_positions(r.skeleton);
+  GaussianCloud posed;
+  ProgressBar progress("animate", static_cast<std::int64_t>(poses.size()));
+  for (const rig::Pose& pose : poses) {
+    Status s =
+        pose_avatar(r, rest, pose, hard ? rig::Skinning::kHard : skin, a.settings.threads, posed);
+    if (s) s = (*seq)->add_frame(posed);
+    if (!s) {
+      progress.stop();
+      return report(s);
+    }
+    progress.advance();
+  }
+  progress.stop();
+  if (Status s = (*seq)->finish(); !s) return report(s);
+  print_warnings(a.output, (*seq)->warnings());
+  std::fprintf(stderr, "splatrig: wrote %zu posed %s frames (%g fps, %zu Gaussians each) to %s\n",
+               poses.size(), extension.c_str() + 1, fps, r.avatar.size(), a.output.c_str());
+  return kExitOk;
+}
+
 int run_animate(const AnimateArgs& a) {
+  if (a.ply && a.spz) return report(usage_error("give --ply or --spz, not both"));
+  if ((a.ply || a.spz) && !a.frames_dir.empty())
+    return report(
+        usage_error("--frames-dir renders pictures; with --ply or --spz nothing is rendered"));
   Result<io::AnimationKind> kind = io::animation_kind(a.output);
   if (!kind) return report(kind.status());
+  if ((a.ply || a.spz) && *kind != io::AnimationKind::kPngSequence)
+    return report(usage_error("with --ply or --spz, -o is a directory (frames/), not a file")
+                      .with_file(a.output));
   std::string frames_dir = a.frames_dir;
   if (!frames_dir.empty() && frames_dir.back() != '/') frames_dir += '/';
   Result<rig::Interpolation> mode = parse_interp(a.interp);
@@ -69,13 +107,15 @@ int run_animate(const AnimateArgs& a) {
   if (resample && !(fps > 0 && fps <= 1000))
     return report(usage_error("the motion's fps " + std::to_string(motion->fps) +
                               " is outside (0, 1000]; give --fps"));
-  Result<std::vector<rig::Pose>> poses =
-      resample ? rig::resample_motion(*motion, fps) : rig::interpolate_motion(*motion, steps, *mode);
+  Result<std::vector<rig::Pose>> poses = resample ? rig::resample_motion(*motion, fps)
+                                                  : rig::interpolate_motion(*motion, steps, *mode);
   if (!poses) return report(poses.status());
   if (!(fps > 0) || fps > 1000 || !std::isfinite(fps))
     return report(usage_error("the frame rate (motion fps " + std::to_string(motion->fps) +
                               " x --steps " + std::to_string(steps) +
                               ") is outside (0, 1000]; give --fps"));
+
+  if (a.ply || a.spz) return write_splat_sequence(a, *r, *poses, *skin, fps);
 
   // Writers first, so an unwritable output fails before any rendering; an unfinished writer
   // removes its temporary output, so a failure leaves nothing.
@@ -103,8 +143,8 @@ int run_animate(const AnimateArgs& a) {
   GaussianCloud posed;
   ProgressBar progress("animate", static_cast<std::int64_t>(poses->size()));
   for (const rig::Pose& pose : *poses) {
-    Status s = pose_avatar(*r, rest, pose, hard ? rig::Skinning::kHard : *skin, a.settings.threads,
-                           posed);
+    Status s =
+        pose_avatar(*r, rest, pose, hard ? rig::Skinning::kHard : *skin, a.settings.threads, posed);
     if (s) s = renderer.render(posed, camera, *options, &frame);
     io::Image image;
     if (s) image = render::to_image(frame);
@@ -135,8 +175,8 @@ int run_animate(const AnimateArgs& a) {
                         : (std::string(rig::interpolation_name(*mode)) + " interpolation, " +
                            std::to_string(steps) + " steps")
                               .c_str(),
-               seconds, a.output.c_str(),
-               frames_dir.empty() ? "" : " and frames in ", frames_dir.c_str());
+               seconds, a.output.c_str(), frames_dir.empty() ? "" : " and frames in ",
+               frames_dir.c_str());
   return kExitOk;
 }
 
@@ -150,7 +190,8 @@ void add_animate_command(CLI::App& app, Action& run) {
       "applied to the rest pose): --steps poses are interpolated between consecutive key frames "
       "(slerp per joint, or the paper's linear angles with --interp angle), each posed and "
       "rendered from one fixed front camera framed on the rest avatar, and written as a GIF, an "
-      "MP4 or PNG frames, encoded as they are rendered.");
+      "MP4 or PNG frames, encoded as they are rendered; or, with --ply or --spz, every posed "
+      "frame written as a splat file (a splat sequence).");
   sub->add_option("RIG_DIR", args->rig, "Rig directory written by `bind`")->required();
   sub->add_option("MOTION", args->motion, "Motion JSON (splatrig.motion/1)")->required();
   sub->add_option("-o,--output", args->output,
@@ -172,6 +213,10 @@ void add_animate_command(CLI::App& app, Action& run) {
                   "the rig's weights.bin; without it, hard)")
       ->capture_default_str();
   sub->add_option("--frames-dir", args->frames_dir, "Also write every frame as PNG into DIR");
+  sub->add_flag("--ply", args->ply,
+                "Write every posed frame as an INRIA ply into the -o directory (frame_00000.ply, "
+                "...: a splat sequence SuperSplat and PlayCanvas play), instead of rendering");
+  sub->add_flag("--spz", args->spz, "The same as --ply, as .spz files (about 8x smaller)");
   sub->add_option("--yaw", args->yaw,
                   "Turn the camera about +y towards the avatar's left, degrees (default 0: front)");
   add_render_settings(sub, &args->settings, kDefaultSide);

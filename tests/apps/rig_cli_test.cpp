@@ -338,6 +338,44 @@ TEST_F(RigCli, AnimateRendersEveryInterpolatedStep) {
   }
 }
 
+// --ply / --spz: every interpolated pose as a splat file (frame 0 the rest avatar exactly, the
+// last one moved); nothing rendered, nothing left on failure.
+TEST_F(RigCli, AnimateWritesASplatSequence) {
+  make_rig();
+  write_text(tmp.file("motion.json"), kFig6Motion);
+  auto r = run_cli({"animate", rig, tmp.file("motion.json"), "-o", tmp.file("seq/"), "--steps", "2",
+                    "--ply", "--skinning", "hard"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<std::string> frames;
+  for (const auto& e : fs::directory_iterator(tmp.file("seq")))
+    frames.push_back(e.path().filename().string());
+  std::sort(frames.begin(), frames.end());
+  ASSERT_EQ(frames.size(), 5u);
+  EXPECT_EQ(frames.front(), "frame_00000.ply");
+  EXPECT_EQ(frames.back(), "frame_00004.ply");
+  // Frame 0 is the rest pose: the rig's avatar as it is.
+  Result<io::LoadedSplats> first = io::read_splat_file(tmp.file("seq/frame_00000.ply"));
+  Result<io::LoadedSplats> rest = io::read_splat_file((fs::path(rig) / "avatar.ply").string());
+  ASSERT_TRUE(first && rest);
+  EXPECT_EQ(first->cloud.pos, rest->cloud.pos);
+  Result<io::LoadedSplats> last = io::read_splat_file(tmp.file("seq/frame_00004.ply"));
+  ASSERT_TRUE(last);
+  EXPECT_NE(last->cloud.pos, rest->cloud.pos);
+  // .spz frames read back with the same count.
+  r = run_cli(
+      {"animate", rig, tmp.file("motion.json"), "-o", tmp.file("spz"), "--steps", "1", "--spz"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  Result<io::LoadedSplats> spz = io::read_splat_file(tmp.file("spz/frame_00002.spz"));
+  ASSERT_TRUE(spz) << spz.status().to_string();
+  EXPECT_EQ(spz->cloud.size(), rest->cloud.size());
+  // A file as the output, or both flags: refused, nothing written.
+  const std::vector<std::string> present = {"motion.json", "rig", "seq", "spz"};
+  expect_failure({"animate", rig, tmp.file("motion.json"), "-o", tmp.file("a.gif"), "--ply"}, 2,
+                 "directory", present);
+  expect_failure({"animate", rig, tmp.file("motion.json"), "-o", tmp.file("x/"), "--ply", "--spz"},
+                 2, "--spz", present);
+}
+
 TEST_F(RigCli, AnimateRefusesBadInputsAndWritesNothing) {
   make_rig();
   write_text(tmp.file("motion.json"), kFig6Motion);
