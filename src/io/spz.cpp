@@ -344,7 +344,9 @@ std::array<std::vector<std::byte>, 6> encode(const GaussianCloud& c, int version
         for (std::size_t ch = 0; ch < 3; ++ch) {
           const int bucket = j < 3 ? 8 : 16;  // band 1: 5 bits; bands 2 and 3: 4 bits
           const std::size_t at = (i * k + j) * 3 + ch;
-          int v = static_cast<int>(std::round(c.sh_rest[at] * 128.0f)) + 128;
+          int v =
+              static_cast<int>(std::round(std::clamp(c.sh_rest[at] * 128.0f, -1024.0f, 1024.0f))) +
+              128;
           v = (v + bucket / 2) / bucket * bucket;
           out[5][at] = static_cast<std::byte>(std::clamp(v, 0, 255));
         }

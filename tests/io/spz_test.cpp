@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "splatrig/io/splat_file.h"
 #include "test_support.h"
@@ -197,6 +198,16 @@ TEST(Spz, PositionsFarOutLowerTheFractionalBits) {
   EXPECT_EQ(s.code(), ErrorCode::kUsage);
   in.pos[0] = std::nanf("");
   EXPECT_EQ(write_spz(in, std::tmpfile()).code(), ErrorCode::kUsage);
+  // Values beyond the bytes' range are clamped (no overflow on the way): infinite SH and scales.
+  GaussianCloud far = testing::random_cloud(4, 1, 2, 0.5f);
+  far.sh_rest[0] = std::numeric_limits<float>::infinity();
+  far.sh_rest[1] = -1e30f;
+  far.log_scale[0] = std::numeric_limits<float>::infinity();
+  Result<GaussianCloud> clamped = read_spz(encode(far));
+  ASSERT_TRUE(clamped) << clamped.status().to_string();
+  EXPECT_FLOAT_EQ(clamped->sh_rest[0], 127.0f / 128.0f);
+  EXPECT_FLOAT_EQ(clamped->sh_rest[1], -1.0f);
+  EXPECT_FLOAT_EQ(clamped->log_scale[0], 255.0f / 16.0f - 10.0f);
 }
 
 }  // namespace
