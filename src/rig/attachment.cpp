@@ -167,10 +167,10 @@ Result<Attachment> parse_attachment(std::string_view spec) {
 std::string attachment_spec(const Attachment& a, const std::string& index_file) {
   std::string out;
   char buf[64];
-  const auto num = [&](double x) {
-    std::snprintf(buf, sizeof buf, "%.9g", x);
+  const auto num = [&](double x) {  // the shortest text that reads back as the same double
+    const auto end = std::to_chars(buf, buf + sizeof buf, x).ptr;
     if (!out.empty()) out += ",";
-    out += buf;
+    out.append(buf, end);
   };
   switch (a.kind) {
     case Attachment::Kind::kSphere:

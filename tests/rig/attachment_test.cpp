@@ -38,6 +38,14 @@ TEST(Attachment, ParsesSpheresBoxesAndJointNames) {
   EXPECT_EQ(s->joint, 16);
   EXPECT_DOUBLE_EQ(s->sphere[2], -0.3);
   EXPECT_EQ(attachment_spec(*s), "0.1,1.2,-0.3,0.15:right_wrist");
+  // The printed numbers read back exactly (fuzz_attachment found a box whose corners 9 digits
+  // could not tell apart: printed, it had no volume).
+  const std::string thin = "5.5e30,55555.5555555555,1,5.5e37,55555.555555555555555,2:3";
+  Result<Attachment> t = parse_attachment(thin);
+  ASSERT_TRUE(t.is_ok()) << t.status().to_string();
+  Result<Attachment> back = parse_attachment(attachment_spec(*t));
+  ASSERT_TRUE(back.is_ok()) << back.status().to_string() << ": " << attachment_spec(*t);
+  EXPECT_EQ(back->box, t->box);
   Result<Attachment> b = parse_attachment("1,1,1,0,0,0:15");
   ASSERT_TRUE(b.is_ok());
   EXPECT_EQ(b->kind, Attachment::Kind::kBox);
