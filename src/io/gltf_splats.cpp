@@ -461,12 +461,15 @@ void append(GaussianCloud& a, const GaussianCloud& b) {
 
 Result<GaussianCloud> read_gltf_splats(std::span<const std::byte> bytes, const std::string& source,
                                        const std::string& base_dir,
-                                       std::vector<std::string>* warnings) {
+                                       std::vector<std::string>* warnings,
+                                       std::vector<std::pair<std::string, std::string>>* fields) {
   Result<tinygltf::Model> model = load_gltf(bytes, source, base_dir);
   if (!model) return model.status();
   const tinygltf::Model& m = *model;
   GaussianCloud out;
   bool any = false;
+  std::size_t primitives = 0;
+  std::string kernel, colour_space;
   for (const Placed& placed : placed_meshes(m)) {
     if (placed.mesh < 0 || static_cast<std::size_t>(placed.mesh) >= m.meshes.size())
       return bad(source, "node " + std::to_string(placed.node) + " names mesh " +
@@ -487,12 +490,31 @@ Result<GaussianCloud> read_gltf_splats(std::span<const std::byte> bytes, const s
       }
       append(out, *part);
       any = true;
+      if (primitives++ == 0) {
+        const tinygltf::Value& ext = p.extensions.at(kExtension);
+        const auto text = [&ext](const char* key) {
+          return ext.IsObject() && ext.Has(key) && ext.Get(key).IsString()
+                     ? ext.Get(key).Get<std::string>()
+                     : std::string("-");
+        };
+        kernel = text("kernel");
+        colour_space = text("colorSpace");
+      }
     }
   }
   if (!any)
     return bad(source, std::string("no splats: no mesh primitive with the ") + kExtension +
                            " extension (a plain glTF mesh is not a splat file)");
   if (Status s = out.validate(); !s) return std::move(s).with_file(source);
+  if (fields) {
+    std::string used;
+    for (const std::string& e : m.extensionsUsed) used += (used.empty() ? "" : ",") + e;
+    *fields = {{"generator", m.asset.generator.empty() ? "-" : m.asset.generator},
+               {"splat_primitives", std::to_string(primitives)},
+               {"kernel", kernel},
+               {"color_space", colour_space},
+               {"extensions_used", used}};
+  }
   return out;
 }
 

@@ -37,6 +37,14 @@ Result<LoadedSplats> read_ply_bytes(std::span<const std::byte> bytes) {
   Result<PlyHeader> header = parse_ply_header(bytes);
   if (!header) return header.status();
   LoadedSplats out;
+  std::string elements;
+  for (const PlyElement& e : header->elements)
+    elements += (elements.empty() ? "" : ",") + e.name + ":" + std::to_string(e.count);
+  out.info.fields = {
+      {"encoding", header->format == PlyFormat::kAscii             ? "ascii"
+                   : header->format == PlyFormat::kBinaryBigEndian ? "binary_big_endian"
+                                                                   : "binary_little_endian"},
+      {"elements", elements}};
   const int vi = header->find("vertex");
   if (vi >= 0)
     for (const auto& p : header->elements[static_cast<std::size_t>(vi)].properties)
@@ -74,7 +82,8 @@ Result<LoadedSplats> read_splat_bytes(std::span<const std::byte> bytes, const st
     }
     if (ext == ".glb" || ext == ".gltf") {
       LoadedSplats out;
-      Result<GaussianCloud> cloud = read_gltf_splats(bytes, name, base_dir, &out.info.warnings);
+      Result<GaussianCloud> cloud =
+          read_gltf_splats(bytes, name, base_dir, &out.info.warnings, &out.info.fields);
       if (!cloud) return cloud.status();
       out.cloud = std::move(cloud).value();
       out.info.format = SplatFormat::kGltf;

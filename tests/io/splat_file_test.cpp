@@ -100,5 +100,31 @@ TEST(SplatFile, ExtensionIsCheckedAgainstContent) {
   EXPECT_EQ(write_splat_file(c, tmp.file("z.obj")).code(), ErrorCode::kUsage);
 }
 
+// `info` shows each format's own header fields (spz: tests/io/spz_test.cpp).
+TEST(SplatFile, ReadersReportTheirFormatsFields) {
+  TempDir dir;
+  const GaussianCloud c = testing::random_cloud(50, 1, 4, 0.5f);
+  const auto field = [](const LoadedSplats& l, const std::string& name) {
+    for (const auto& [k, v] : l.info.fields)
+      if (k == name) return v;
+    return std::string("(absent)");
+  };
+  for (const char* name : {"a.ply", "a.compressed.ply", "a.glb"})
+    ASSERT_TRUE(write_splat_file(c, dir.file(name))) << name;
+  Result<LoadedSplats> ply = read_splat_file(dir.file("a.ply"));
+  ASSERT_TRUE(ply);
+  EXPECT_EQ(field(*ply, "encoding"), "binary_little_endian");
+  EXPECT_EQ(field(*ply, "elements"), "vertex:50");
+  Result<LoadedSplats> compressed = read_splat_file(dir.file("a.compressed.ply"));
+  ASSERT_TRUE(compressed);
+  EXPECT_EQ(field(*compressed, "elements"), "chunk:1,vertex:50,sh:50");
+  Result<LoadedSplats> glb = read_splat_file(dir.file("a.glb"));
+  ASSERT_TRUE(glb);
+  EXPECT_EQ(field(*glb, "generator"), "splatrig");
+  EXPECT_EQ(field(*glb, "splat_primitives"), "1");
+  EXPECT_EQ(field(*glb, "kernel"), "ellipse");
+  EXPECT_EQ(field(*glb, "color_space"), "srgb_rec709_display");
+}
+
 }  // namespace
 }  // namespace splatrig::io

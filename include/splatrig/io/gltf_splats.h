@@ -28,6 +28,7 @@
 #include <cstdio>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "splatrig/core/gaussian_cloud.h"
@@ -43,12 +44,15 @@ namespace splatrig::io {
 // concatenated in node order (at the lowest SH degree among them). Untrusted input is safe
 // (gltf_document.h). Errors are kBadFormat naming `source` and what is wrong: no splat primitive, a
 // primitive not POINTS, an unknown kernel, a missing or misshapen attribute (float, or normalised
-// 8/16-bit integers as quantized writers store rotations, scales and opacities), counts that disagree, a negative scale, an opacity outside 0..1, a zero quaternion, a
-// node transform that is not a similarity. warnings (optional): e.g. colours in a linear colour
-// space.
-Result<GaussianCloud> read_gltf_splats(std::span<const std::byte> bytes, const std::string& source,
-                                       const std::string& base_dir,
-                                       std::vector<std::string>* warnings = nullptr);
+// 8/16-bit integers as quantized writers store rotations, scales and opacities), counts that
+// disagree, a negative scale, an opacity outside 0..1, a zero quaternion, a node transform that is
+// not a similarity. warnings (optional): e.g. colours in a linear colour space. fields (optional):
+// the file's own facts, name and value: "generator", "splat_primitives", "kernel", "color_space",
+// "extensions_used".
+Result<GaussianCloud> read_gltf_splats(
+    std::span<const std::byte> bytes, const std::string& source, const std::string& base_dir,
+    std::vector<std::string>* warnings = nullptr,
+    std::vector<std::pair<std::string, std::string>>* fields = nullptr);
 
 // Encodes the cloud (must validate(); non-finite values refused with kUsage naming the Gaussian)
 // as GLB (binary) or as .gltf JSON with its buffer embedded (a data URI). Written from the
@@ -58,7 +62,8 @@ Status write_gltf_splats(const GaussianCloud& cloud, std::FILE* out, bool binary
 // Adds the cloud to w as one KHR_gaussian_splatting POINTS primitive of a new mesh named `name`
 // (and the extension to extensionsUsed); returns the mesh's index. The cloud is read when w
 // writes, so it must outlive w.write() unchanged. Non-finite values: kUsage naming the Gaussian
-// (positions and SH here; rotations, scales and opacities when w writes). For writers that place splats in their own nodes (the avatar export).
+// (positions and SH here; rotations, scales and opacities when w writes). For writers that place
+// splats in their own nodes (the avatar export).
 Result<int> gltf_add_splats(GltfWriter& w, const GaussianCloud& cloud, const std::string& name);
 
 }  // namespace splatrig::io
