@@ -400,8 +400,7 @@ Status write_spz(const GaussianCloud& c, std::FILE* out, const SpzWriteOptions& 
   if (c.empty()) return usage_error("spz: no Gaussians (an spz file holds at least one)");
   if (c.size() > std::numeric_limits<std::uint32_t>::max())
     return usage_error("spz: too many Gaussians");
-  // NaN anywhere, and positions that 24 bits cannot hold even at 4 fractional bits.
-  float extent = 0;
+  // NaN anywhere, and positions that 24 bits cannot hold even with no fractional bits.
   const auto check = [&](const FloatArray& values, std::size_t per, const char* what,
                          bool finite) -> Status {
     for (std::size_t i = 0; i < values.size(); ++i)
@@ -420,13 +419,22 @@ Status write_spz(const GaussianCloud& c, std::FILE* out, const SpzWriteOptions& 
     if (q[0] == 0 && q[1] == 0 && q[2] == 0 && q[3] == 0)
       return usage_error("spz: Gaussian " + std::to_string(i) + ": zero-length rotation");
   }
-  for (const float p : c.pos) extent = std::max(extent, std::abs(p));
+  // 24-bit two's complement holds -2^23 .. 2^23 - 1 steps.
+  float lowest = 0, highest = 0;
+  for (const float p : c.pos) {
+    lowest = std::min(lowest, p);
+    highest = std::max(highest, p);
+  }
+  const auto fits = [&](int bits) {
+    const float step = std::ldexp(1.0f, bits);
+    return std::round(highest * step) <= static_cast<float>((1 << 23) - 1) &&
+           std::round(lowest * step) >= -static_cast<float>(1 << 23);
+  };
   int fb = options.fractional_bits;
-  const float limit = static_cast<float>((1 << 23) - 1);
-  while (fb > 4 && std::round(extent * std::ldexp(1.0f, fb)) > limit) --fb;
-  if (std::round(extent * std::ldexp(1.0f, fb)) > limit)
-    return usage_error("spz: a position " + std::to_string(extent) +
-                       " from the origin is beyond what 24 bits hold (2^19)");
+  while (fb > 0 && !fits(fb)) --fb;
+  if (!fits(fb))
+    return usage_error("spz: a position coordinate (" + std::to_string(std::max(-lowest, highest)) +
+                       ") is beyond what 24 bits hold (2^23 at 0 fractional bits)");
   const std::array<std::vector<std::byte>, 6> blocks = encode(c, options.version, fb);
   if (options.version == 4) {
     std::vector<const std::vector<std::byte>*> inputs;

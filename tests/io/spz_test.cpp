@@ -193,7 +193,10 @@ TEST(Spz, PositionsFarOutLowerTheFractionalBits) {
   ASSERT_TRUE(out);
   EXPECT_LT(h.fractional_bits, 12);
   EXPECT_NEAR(out->pos[0], 3000.25f, std::ldexp(1.0, -h.fractional_bits));
-  in.pos[0] = 6e5f;  // beyond 2^19: 24 bits cannot hold it at 4 fractional bits
+  in.pos[0] = -8388608.0f;  // -2^23: the lowest 24 bits hold, with no fractional bits
+  ASSERT_TRUE(read_spz(encode(in), &h));
+  EXPECT_EQ(h.fractional_bits, 0);
+  in.pos[0] = 1e7f;  // beyond 2^23: 24 bits cannot hold it even with no fractional bits
   const Status s = write_spz(in, std::tmpfile());
   EXPECT_EQ(s.code(), ErrorCode::kUsage);
   in.pos[0] = std::nanf("");

@@ -63,9 +63,11 @@ struct SpzWriteOptions {
 };
 
 // Encodes the cloud (must validate(); NaN anywhere and non-finite positions refused with kUsage
-// naming the Gaussian; positions beyond what 24 bits hold at 4 fractional bits, +-2^19, refused).
-// Written from the stream's current position. Deterministic (zlib level 6, zstd level 3,
-// single-threaded). kUsage for a bad cloud or options, kWriteFailed when a write fails.
+// naming the Gaussian; positions beyond what 24 bits hold with no fractional bits, +-2^23, refused;
+// files read with fewer fractional bits, as some writers make them, write back). Written from the
+// stream's current position. Deterministic, whatever the thread count (zlib level 1, zstd level 3;
+// blocks encoded and streams compressed across threads). kUsage for a bad cloud or options,
+// kWriteFailed when a write fails.
 Status write_spz(const GaussianCloud& cloud, std::FILE* out, const SpzWriteOptions& options = {});
 
 }  // namespace splatrig::io
