@@ -42,6 +42,28 @@ Result<rig::Interpolation> parse_interp(const std::string& text) {
   return m;
 }
 
+// Poses the rig at each pose in turn (hard binding when asked or when the rig has no smooth
+// weights) and hands the posed cloud to `sink`, with a progress bar; the first error stops it.
+template <class Sink>
+Status pose_each(const rig::RigData& r, const std::vector<rig::Pose>& poses, rig::Skinning skin,
+                 int threads, const Sink& sink) {
+  const rig::Skinning used = r.weights ? skin : rig::Skinning::kHard;
+  const auto rest = rig::rig_joint_positions(r.skeleton);
+  GaussianCloud posed;
+  ProgressBar progress("animate", static_cast<std::int64_t>(poses.size()));
+  for (const rig::Pose& pose : poses) {
+    Status s = pose_avatar(r, rest, pose, used, threads, posed);
+    if (s) s = sink(posed);
+    if (!s) {
+      progress.stop();
+      return s;
+    }
+    progress.advance();
+  }
+  progress.stop();
+  return Status::ok();
+}
+
 // --ply / --spz: every pose written as a splat file into the -o directory, nothing rendered.
 int write_splat_sequence(const AnimateArgs& a, const rig::RigData& r,
                          const std::vector<rig::Pose>& poses, rig::Skinning skin, double fps) {
@@ -49,21 +71,10 @@ int write_splat_sequence(const AnimateArgs& a, const rig::RigData& r,
   Result<std::unique_ptr<io::SplatSequenceWriter>> seq =
       io::SplatSequenceWriter::open(a.output, extension);
   if (!seq) return report(seq.status());
-  const bool hard = skin == rig::Skinning::kHard || !r.weights;
-  const auto rest = rig::rig_joint_positions(r.skeleton);
-  GaussianCloud posed;
-  ProgressBar progress("animate", static_cast<std::int64_t>(poses.size()));
-  for (const rig::Pose& pose : poses) {
-    Status s =
-        pose_avatar(r, rest, pose, hard ? rig::Skinning::kHard : skin, a.settings.threads, posed);
-    if (s) s = (*seq)->add_frame(posed);
-    if (!s) {
-      progress.stop();
-      return report(s);
-    }
-    progress.advance();
-  }
-  progress.stop();
+  if (Status s = pose_each(r, poses, skin, a.settings.threads,
+                           [&](const GaussianCloud& posed) { return (*seq)->add_frame(posed); });
+      !s)
+    return report(s);
   if (Status s = (*seq)->finish(); !s) return report(s);
   print_warnings(a.output, (*seq)->warnings());
   std::fprintf(stderr, "splatrig: wrote %zu posed %s frames (%g fps, %zu Gaussians each) to %s\n",
@@ -135,28 +146,20 @@ int run_animate(const AnimateArgs& a) {
   if (hard)
     if (Result<std::vector<std::uint32_t>> order = rig::sort_by_bone(r->avatar, r->binding); !order)
       return report(order.status());
-  const auto rest = rig::rig_joint_positions(r->skeleton);
   const render::Camera camera = rest_camera(r->avatar, width, height, a.yaw);
   const auto start = std::chrono::steady_clock::now();
   render::Renderer renderer;
   render::Frame frame;
-  GaussianCloud posed;
-  ProgressBar progress("animate", static_cast<std::int64_t>(poses->size()));
-  for (const rig::Pose& pose : *poses) {
-    Status s =
-        pose_avatar(*r, rest, pose, hard ? rig::Skinning::kHard : *skin, a.settings.threads, posed);
-    if (s) s = renderer.render(posed, camera, *options, &frame);
-    io::Image image;
-    if (s) image = render::to_image(frame);
-    if (s) s = (*writer)->add_frame(image);
-    if (s && frames) s = frames->add_frame(image);
-    if (!s) {
-      progress.stop();
-      return report(s);
-    }
-    progress.advance();
-  }
-  progress.stop();
+  const Status posed_all = pose_each(*r, *poses, hard ? rig::Skinning::kHard : *skin,
+                                     a.settings.threads, [&](const GaussianCloud& posed) {
+                                       Status s = renderer.render(posed, camera, *options, &frame);
+                                       io::Image image;
+                                       if (s) image = render::to_image(frame);
+                                       if (s) s = (*writer)->add_frame(image);
+                                       if (s && frames) s = frames->add_frame(image);
+                                       return s;
+                                     });
+  if (!posed_all) return report(posed_all);
   if (Status s = (*writer)->finish(); !s) return report(s);
   if (frames)
     if (Status s = frames->finish(); !s) {
