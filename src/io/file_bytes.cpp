@@ -59,8 +59,13 @@ Result<FileBytes> FileBytes::open(const std::string& path) {
   FileBytes f;
   if (S_ISREG(st.st_mode) && st.st_size > 0) {
     const auto n = static_cast<std::size_t>(st.st_size);
-    void* m = mmap(nullptr, n, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    // Large files are not populated up front (MAP_POPULATE builds every page table entry on
+    // this one thread): read-ahead is asked for instead and the parallel decoders fault their
+    // own ranges in. 1M SH3 ply read 1.25 -> 2-3.9 GB/s (BM_PlyReadFile, noisy machine).
+    const bool large = n >= (std::size_t{32} << 20);
+    void* m = mmap(nullptr, n, PROT_READ, MAP_PRIVATE | (large ? 0 : MAP_POPULATE), fd, 0);
     if (m != MAP_FAILED) {
+      if (large) madvise(m, n, MADV_WILLNEED);
       ::close(fd);
       f.map_ = m;
       f.data_ = static_cast<const std::byte*>(m);
