@@ -4,17 +4,24 @@ project(splatrig VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+# Settings for the whole build only when splatrig is the top-level project; as a subproject
+# (add_subdirectory, FetchContent) it leaves the including project's choices alone.
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
 endif()
 
 option(SPLATRIG_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(SPLATRIG_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
-option(SPLATRIG_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(SPLATRIG_BUILD_BENCH "Build the Google Benchmark suite in bench/" ON)
+option(SPLATRIG_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(SPLATRIG_BUILD_BENCH "Build the Google Benchmark suite in bench/" ${PROJECT_IS_TOP_LEVEL})
 option(SPLATRIG_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
-option(SPLATRIG_CCACHE "Compile through ccache when it is installed (rebuilds of a clean clone)" ON)
+option(SPLATRIG_BUILD_CLI "Build the splatrig command-line tool" ON)
+option(SPLATRIG_INSTALL "Install the library, headers, CMake package and CLI" ${PROJECT_IS_TOP_LEVEL})
+option(SPLATRIG_CCACHE "Compile through ccache when it is installed (rebuilds of a clean clone)"
+       ${PROJECT_IS_TOP_LEVEL})
 
 if(SPLATRIG_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   find_program(SPLATRIG_CCACHE_PROGRAM ccache)
@@ -23,10 +30,17 @@ if(SPLATRIG_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   endif()
 endif()
 
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+# The build tree's layout (bin/, lib/) is ours only at the top level; the FFmpeg module and the
+# CLI are placed there explicitly either way (src/io/ffmpeg, apps/splatrig).
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+  set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+endif()
+set(SPLATRIG_BUILD_LIB_DIR ${PROJECT_BINARY_DIR}/lib)
 
+list(PREPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 include(cmake/splatrig_helpers.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -79,7 +93,20 @@ if(SPLATRIG_SANITIZE)
                                            "-Wl,--pop-state")
 endif()
 
-add_subdirectory(apps/splatrig)
+# Public names: splatrig::splatrig (everything), splatrig::core, splatrig::io, ... (one module).
+set_target_properties(splatrig PROPERTIES EXPORT_NAME splatrig)
+foreach(m ${splatrig_modules})
+  string(REPLACE "splatrig_" "" short ${m})
+  set_target_properties(${m} PROPERTIES EXPORT_NAME ${short})
+endforeach()
+
+if(SPLATRIG_BUILD_CLI)
+  add_subdirectory(apps/splatrig)
+endif()
+
+if(SPLATRIG_INSTALL)
+  include(cmake/splatrig_install.cmake)
+endif()
 
 if(SPLATRIG_BUILD_TESTS)
   enable_testing()

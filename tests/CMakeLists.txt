@@ -24,3 +24,14 @@ add_test(NAME handoff.EngineChecks
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/handoff/engines/run_checks.sh
                  $<TARGET_FILE:splatrig_cli> ${CMAKE_CURRENT_BINARY_DIR}/engines)
 set_tests_properties(handoff.EngineChecks PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# The installed C++ package: install into a temporary prefix, build examples/cpp against it
+# with find_package(splatrig), run it (exit 77, a skip, without the BlazePose models). Not in
+# sanitizer builds: the package carries no sanitizer flags.
+if(SPLATRIG_INSTALL AND NOT SPLATRIG_SANITIZE AND NOT SPLATRIG_BUILD_FUZZ)
+  add_test(NAME package.InstalledExample
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/installed_example.sh ${CMAKE_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/package
+                   ${CMAKE_CXX_COMPILER} "${CMAKE_CXX_COMPILER_LAUNCHER}")
+  set_tests_properties(package.InstalledExample PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()

@@ -53,7 +53,7 @@ Status pose_each(const rig::RigData& r, const std::vector<rig::Pose>& poses, rig
   GaussianCloud posed;
   ProgressBar progress("animate", static_cast<std::int64_t>(poses.size()));
   for (const rig::Pose& pose : poses) {
-    Status s = pose_avatar(r, rest, pose, used, threads, posed);
+    Status s = rig::pose_avatar(r, rest, pose, used, threads, posed);
     if (s) s = sink(posed);
     if (!s) {
       progress.stop();

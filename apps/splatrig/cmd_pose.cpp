@@ -55,7 +55,7 @@ int run_pose(const PoseArgs& a) {
   Result<rig::RigData> r = rig::read_rig_dir(a.rig);
   if (!r) return report(r.status());
   GaussianCloud posed;
-  if (Status s = pose_avatar(*r, rig::rig_joint_positions(r->skeleton), *pose, *mode,
+  if (Status s = rig::pose_avatar(*r, rig::rig_joint_positions(r->skeleton), *pose, *mode,
                              a.settings.threads, posed);
       !s)
     return report(s);
@@ -70,7 +70,7 @@ int run_pose(const PoseArgs& a) {
   io::Image compare;
   if (!a.compare_png.empty()) {
     GaussianCloud hard;
-    if (Status s = pose_avatar(*r, rig::rig_joint_positions(r->skeleton), *pose,
+    if (Status s = rig::pose_avatar(*r, rig::rig_joint_positions(r->skeleton), *pose,
                                rig::Skinning::kHard, a.settings.threads, hard);
         !s)
       return report(s);

@@ -77,7 +77,7 @@ Status write_side_by_side(const TransferArgs& a, const rig::RigData& rig,
     pose::draw_pose(video, poses[k]);
     // Dual-quaternion skinning with the rig's smooth weights (hard when it has none).
     if (Status s =
-            pose_avatar(rig, rest, tr.poses[k], rig::Skinning::kDualQuaternion, a.threads, posed);
+            rig::pose_avatar(rig, rest, tr.poses[k], rig::Skinning::kDualQuaternion, a.threads, posed);
         !s)
       return s;
     if (Status s = renderer.render(posed, camera, ro, &frame); !s) return s;

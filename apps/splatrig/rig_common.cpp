@@ -69,13 +69,7 @@ Status add_skin_weights(rig::RigData& rig, const std::string& weights_option, in
   }
   if (weights_option != "smooth")
     return usage_error("--weights '" + weights_option + "': expected smooth or hard");
-  rig::SmoothWeightOptions o;
-  o.thread_count = threads;
-  Result<rig::SkinWeights> w =
-      rig::smooth_weights(rig.avatar.pos, rig.binding, rig.skeleton, o, rig.ruled_out);
-  if (!w) return w.status();
-  rig.weights = std::move(*w);
-  return Status::ok();
+  return rig::add_smooth_weights(rig, threads);
 }
 
 Result<std::vector<std::pair<std::string, io::Image>>> weight_pictures(const rig::RigData& rig,
@@ -142,17 +136,6 @@ Result<std::vector<std::pair<std::string, io::Image>>> binding_pictures(const ri
   }
   out.emplace_back(prefix + "contact.png", std::move(sheet));
   return out;
-}
-
-Status pose_avatar(const rig::RigData& rig,
-                   const std::array<Eigen::Vector3d, rig::kRigJointCount>& rest,
-                   const rig::Pose& pose, rig::Skinning mode, int threads, GaussianCloud& posed) {
-  posed = rig.avatar;
-  if (mode == rig::Skinning::kHard || !rig.weights)
-    return rig::apply_pose(posed, rig.binding, rest, pose, threads);
-  const rig::PosedSkeleton skeleton = rig::forward_kinematics(rest, pose);
-  const std::vector<rig::RigidTransform> xf = rig::bone_transforms(skeleton, rig.binding.bone_set);
-  return rig::apply_skinning(posed, *rig.weights, xf, mode, threads);
 }
 
 io::Image side_by_side(const io::Image& video, const io::Image& avatar, int h) {

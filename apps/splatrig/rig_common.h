@@ -14,6 +14,7 @@
 #include "splatrig/render/camera.h"
 #include "splatrig/rig/contact_binding.h"
 #include "splatrig/rig/pose.h"
+#include "splatrig/rig/rig_posing.h"
 #include "splatrig/rig/rig_dir.h"
 #include "splatrig/rig/skinning.h"
 
@@ -65,8 +66,7 @@ Status write_rig_dir_all_or_nothing(
     const std::vector<std::pair<std::string, io::Image>>& extra,
     const std::vector<std::pair<std::string, std::string>>& texts = {});
 
-// --weights hard|smooth: with smooth, computes the rig's smooth skin weights (skin_weights.h)
-// from its binding and skeleton; hard leaves rig.weights empty. kUsage for another word.
+// --weights hard|smooth: with smooth, rig::add_smooth_weights(); hard leaves rig.weights empty. kUsage for another word.
 Status add_skin_weights(rig::RigData& rig, const std::string& weights_option, int threads);
 
 // Weight pictures for inspection, when the rig has weights: "weights_<joint name>.png" for the
@@ -83,13 +83,6 @@ Result<std::vector<std::pair<std::string, io::Image>>> weight_pictures(const rig
 Result<std::vector<std::pair<std::string, io::Image>>> binding_pictures(const rig::RigData& rig,
                                                                         const std::string& prefix,
                                                                         int height, int threads);
-
-// Poses a copy of the rest avatar: hard (the binding, rig/pose.h), or linear-blend /
-// dual-quaternion skinning with the rig's weights (rig/skinning.h). Without weights every mode
-// is the hard binding. posed: resized and overwritten.
-Status pose_avatar(const rig::RigData& rig,
-                   const std::array<Eigen::Vector3d, rig::kRigJointCount>& rest,
-                   const rig::Pose& pose, rig::Skinning mode, int threads, GaussianCloud& posed);
 
 // kUsage unless dir_text can take a rig: missing, empty, or an existing rig (has rig.json).
 Status check_rig_output(const std::string& dir_text);

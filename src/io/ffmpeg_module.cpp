@@ -22,7 +22,8 @@ std::vector<std::string> module_candidates() {
   std::vector<std::string> out;
   if (const char* env = std::getenv("SPLATRIG_FFMPEG_MODULE"); env && *env) out.emplace_back(env);
   auto beside = [&](const fs::path& dir) {
-    for (const fs::path& p : {dir / kModuleFile, (dir / ".." / "lib" / kModuleFile).lexically_normal()})
+    for (const fs::path& p : {dir / kModuleFile, (dir / ".." / "lib" / kModuleFile).lexically_normal(),
+                              (dir / ".." / "lib" / "splatrig" / kModuleFile).lexically_normal()})
       if (std::find(out.begin(), out.end(), p.string()) == out.end()) out.push_back(p.string());
   };
   std::error_code ec;
@@ -34,6 +35,11 @@ std::vector<std::string> module_candidates() {
       *info.dli_fname) {
     const fs::path self = fs::absolute(info.dli_fname, ec);
     if (!ec) beside(self.parent_path());
+  }
+  // The build tree this library was built in, then where it is installed (lib/splatrig).
+  for (const char* dir : {SPLATRIG_FFMPEG_BUILD_DIR, SPLATRIG_FFMPEG_INSTALL_DIR}) {
+    const std::string p = (fs::path(dir) / kModuleFile).string();
+    if (std::find(out.begin(), out.end(), p) == out.end()) out.push_back(p);
   }
   return out;
 }

@@ -23,8 +23,10 @@ struct FfmpegApi {
 };
 
 // The module's entry points (loaded once, thread-safe). It is looked for as
-// $SPLATRIG_FFMPEG_MODULE, then beside the program and in ../lib from it (the build tree's
-// bin/, tests/ and lib/). Errors (kUnreadable) name where it was looked for.
+// $SPLATRIG_FFMPEG_MODULE, then beside the program and in ../lib and ../lib/splatrig from it
+// (the build tree's bin/, tests/ and lib/; an installed bin/), then in the build tree's lib/ and
+// the install prefix's lib/splatrig as configured. Errors (kUnreadable) name where it was
+// looked for.
 Result<const FfmpegApi*> ffmpeg_api();
 
 // Defined in the module (src/io/ffmpeg/).

@@ -34,26 +34,10 @@ add_custom_command(
 
 # The fast CPU backend (network.h Backend::kXnnpack): XNNPACK's subgraph API + pthreadpool.
 # Debian: libxnnpack-dev and libpthreadpool-dev (2022 snapshots; the headers are read as they are).
-find_path(SPLATRIG_XNNPACK_INCLUDE xnnpack.h)
-find_library(SPLATRIG_XNNPACK_LIBRARY NAMES XNNPACK xnnpack)
-find_path(SPLATRIG_PTHREADPOOL_INCLUDE pthreadpool.h)
-find_library(SPLATRIG_PTHREADPOOL_LIBRARY pthreadpool)
-if(NOT SPLATRIG_XNNPACK_INCLUDE OR NOT SPLATRIG_XNNPACK_LIBRARY)
-  message(FATAL_ERROR "splatrig pose: XNNPACK (xnnpack.h, libXNNPACK) not found; install "
-                      "Debian's libxnnpack-dev (or set SPLATRIG_XNNPACK_INCLUDE and "
-                      "SPLATRIG_XNNPACK_LIBRARY)")
-endif()
-if(NOT SPLATRIG_PTHREADPOOL_INCLUDE OR NOT SPLATRIG_PTHREADPOOL_LIBRARY)
-  message(FATAL_ERROR "splatrig pose: pthreadpool (pthreadpool.h, libpthreadpool) not found; "
-                      "install Debian's libpthreadpool-dev (or set SPLATRIG_PTHREADPOOL_INCLUDE "
-                      "and SPLATRIG_PTHREADPOOL_LIBRARY)")
-endif()
+find_package(XNNPACK MODULE REQUIRED)  # cmake/FindXNNPACK.cmake
 
 splatrig_add_module(pose DEPS splatrig_core splatrig_io)
-target_include_directories(splatrig_pose SYSTEM PRIVATE ${SPLATRIG_XNNPACK_INCLUDE}
-                                                        ${SPLATRIG_PTHREADPOOL_INCLUDE})
-target_link_libraries(splatrig_pose PRIVATE ${SPLATRIG_XNNPACK_LIBRARY}
-                                            ${SPLATRIG_PTHREADPOOL_LIBRARY})
+target_link_libraries(splatrig_pose PRIVATE XNNPACK::XNNPACK pthreadpool::pthreadpool)
 target_sources(splatrig_pose PRIVATE ${_generated})
 # SYSTEM: generated code is not held to our warning flags. Header-only use of FlatBuffers.
 target_include_directories(splatrig_pose SYSTEM PRIVATE ${_generated_dir}

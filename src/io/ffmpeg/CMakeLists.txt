@@ -12,7 +12,8 @@ else()
 endif()
 add_library(splatrig_ffmpeg ${ffmpeg_kind} ffmpeg_video.cpp gif_writer.cpp mp4_writer.cpp
                                            video_reader.cpp module_api.cpp)
-set_target_properties(splatrig_ffmpeg PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden)
+set_target_properties(splatrig_ffmpeg PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
+                                                 LIBRARY_OUTPUT_DIRECTORY ${SPLATRIG_BUILD_LIB_DIR})
 target_include_directories(splatrig_ffmpeg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(splatrig_ffmpeg PRIVATE splatrig_io PkgConfig::FFMPEG)
 target_link_options(splatrig_ffmpeg PRIVATE -Wl,--exclude-libs,ALL)
