@@ -19,6 +19,8 @@ option(SPLATRIG_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL}
 option(SPLATRIG_BUILD_BENCH "Build the Google Benchmark suite in bench/" ${PROJECT_IS_TOP_LEVEL})
 option(SPLATRIG_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(SPLATRIG_BUILD_CLI "Build the splatrig command-line tool" ON)
+option(SPLATRIG_BUILD_PYTHON "Build the Python module (pybind11; not in sanitizer/fuzzing builds)"
+       ${PROJECT_IS_TOP_LEVEL})
 option(SPLATRIG_INSTALL "Install the library, headers, CMake package and CLI" ${PROJECT_IS_TOP_LEVEL})
 option(SPLATRIG_CCACHE "Compile through ccache when it is installed (rebuilds of a clean clone)"
        ${PROJECT_IS_TOP_LEVEL})
@@ -111,6 +113,9 @@ endif()
 if(SPLATRIG_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SPLATRIG_BUILD_PYTHON AND NOT SPLATRIG_SANITIZE AND NOT SPLATRIG_BUILD_FUZZ)
+  add_subdirectory(python)
 endif()
 if(SPLATRIG_BUILD_BENCH)
   add_subdirectory(bench)

@@ -15,6 +15,11 @@ function(splatrig_add_module name)
   target_include_directories(splatrig_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                                     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(splatrig_${name} PUBLIC ${ARG_DEPS})
+  # Position-independent, so that the FFmpeg module and the Python module can link them;
+  # -fno-semantic-interposition keeps calls inside the library as direct (and inlinable) as in
+  # a program.
+  set_target_properties(splatrig_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(splatrig_${name} PRIVATE -fno-semantic-interposition)
   splatrig_warnings(splatrig_${name})
 endfunction()
 
