@@ -12,7 +12,8 @@ if(NOT pybind11_FOUND)
   message(WARNING "splatrig: pybind11 not found (Debian pybind11-dev): no Python module")
   return()
 endif()
-pybind11_add_module(splatrig_python MODULE splatrig_python.cpp)
+# NO_EXTRAS: no LTO or stripping (a quick link; the work is in our static libraries anyway).
+pybind11_add_module(splatrig_python MODULE NO_EXTRAS splatrig_python.cpp)
 set_target_properties(splatrig_python PROPERTIES OUTPUT_NAME splatrig
                                                  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 target_link_libraries(splatrig_python PRIVATE splatrig)

@@ -16,6 +16,9 @@
 #                               browser download: playwright-core never fetches one)
 #   @babylonjs/core, @babylonjs/loaders (+ babylonjs-gltf2interface, the loaders' peer)
 #                               Babylon.js; its glTF loader has KHR_gaussian_splatting since 9.16.1
+#   three, @sparkjsdev/spark (+ fflate, Spark's one dependency)
+#                               three.js and Spark: the page of `splatrig view` / `export --html`
+#                               (Spark's SplatSkinning poses the splats on the GPU)
 # Install scripts are not run (--ignore-scripts): none of these needs one on Linux.
 set -euo pipefail
 
@@ -26,6 +29,9 @@ readonly kPackages=(
   "@babylonjs/core@9.33.1"
   "@babylonjs/loaders@9.33.1"
   "babylonjs-gltf2interface@9.33.1"
+  "three@0.187.0"
+  "@sparkjsdev/spark@2.2.0"
+  "fflate@0.8.2"
   # What those depend on, pinned here where they give ranges: splat-transform's peer playcanvas
   # (and its @types/webxr), its own @adobe/spz and webgpu (with @webgpu/types, debug, ms).
   "playcanvas@2.24.3"

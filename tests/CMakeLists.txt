@@ -35,3 +35,11 @@ if(SPLATRIG_INSTALL AND NOT SPLATRIG_SANITIZE AND NOT SPLATRIG_BUILD_FUZZ)
                    ${CMAKE_CXX_COMPILER} "${CMAKE_CXX_COMPILER_LAUNCHER}")
   set_tests_properties(package.InstalledExample PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
+
+# The browser player (`splatrig view`, `export --html`): the server's safety checks, and the page
+# in headless Chromium against the CLI (tests/handoff/viewer/; exit 77, a skip, without node or
+# the npm packages, or without Chromium after the server checks).
+add_test(NAME handoff.ViewerChecks
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/handoff/viewer/run_viewer_checks.sh
+                 $<TARGET_FILE:splatrig_cli> ${CMAKE_CURRENT_BINARY_DIR}/viewer)
+set_tests_properties(handoff.ViewerChecks PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)

@@ -9,7 +9,10 @@
 #include "commands.h"
 #include "exit_codes.h"
 #include "splatrig/handoff/gltf_avatar.h"
+#include "splatrig/handoff/web_viewer.h"
+#include "rig_common.h"
 #include "splatrig/io/file_bytes.h"
+#include "splatrig/rig/motion.h"
 #include "splatrig/rig/pose.h"
 #include "splatrig/rig/rig_dir.h"
 
@@ -18,30 +21,35 @@ namespace splatrig::cli {
 namespace {
 
 struct ExportArgs {
-  std::string rig, output, mode = "skin";
+  std::string rig, output, html, mode = "skin";
   std::vector<std::string> motions;
   double fps = 0;
 };
 
-// A motion file (splatrig.motion/1: an object with "frames"), or a pose file (commands, as
-// `pose --save-commands` writes): one frame at t = 0.
-Result<rig::Motion> read_motion_or_pose(const std::string& path) {
-  Result<io::FileBytes> bytes = io::FileBytes::open(path);
-  if (!bytes) return bytes.status();
-  const auto span = bytes->bytes();
-  const std::string_view text(reinterpret_cast<const char*>(span.data()), span.size());
-  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-  if (j.is_object() && j.contains("frames")) return rig::parse_motion_json(text, path);
-  Result<std::vector<rig::RotationCommand>> commands = rig::parse_commands_json(text, path);
-  if (!commands) return commands.status();
-  rig::Motion m;
-  m.frames.push_back({*commands});
-  m.frames.back().t_s = 0;
-  m.source = path;
-  return m;
+// export --html DIR: the browser player's folder (handoff/web_viewer.h).
+int run_export_html(const ExportArgs& a) {
+  Result<rig::RigData> rig = rig::read_rig_dir(a.rig);
+  if (!rig) return report(rig.status());
+  Result<std::vector<handoff::NamedMotion>> motions = read_named_motions(a.motions);
+  if (!motions) return report(motions.status());
+  Result<std::uint64_t> bytes = handoff::write_viewer(*rig, *motions, a.html);
+  if (!bytes) return report(bytes.status());
+  std::fprintf(stderr,
+               "splatrig: wrote the player to %s (%zu Gaussians, %zu motion%s, %.1f MB of rig "
+               "data, %.1f bytes per Gaussian); serve the folder with any web server, e.g. "
+               "`python3 -m http.server -d %s`, or use `splatrig view %s`\n",
+               a.html.c_str(), rig->avatar.size(), motions->size(), motions->size() == 1 ? "" : "s",
+               static_cast<double>(*bytes) / 1e6,
+               static_cast<double>(*bytes) / static_cast<double>(std::max<std::size_t>(1, rig->avatar.size())),
+               a.html.c_str(), a.rig.c_str());
+  return kExitOk;
 }
 
 int run_export(const ExportArgs& a) {
+  if (!a.html.empty() && !a.output.empty())
+    return report(usage_error("give -o FILE.glb or --html DIR, not both"));
+  if (!a.html.empty()) return run_export_html(a);
+  if (a.output.empty()) return report(usage_error("give -o FILE.glb (or --html DIR)"));
   const std::string ext = io::lower_extension(a.output);
   if (ext != ".glb" && ext != ".gltf")
     return report(usage_error("-o must end in .glb or .gltf").with_file(a.output));
@@ -55,15 +63,9 @@ int run_export(const ExportArgs& a) {
     return report(usage_error("the rig has no smooth weights (weights.bin), so it cannot be "
                               "skinned; --mode parts exports it as rigid parts")
                       .with_file(a.rig));
-  std::vector<handoff::NamedMotion> motions;
-  for (const std::string& path : a.motions) {
-    Result<rig::Motion> m = read_motion_or_pose(path);
-    if (!m) return report(m.status());
-    std::string name = std::filesystem::path(path).stem().string();
-    for (const handoff::NamedMotion& other : motions)
-      if (other.name == name) name += "_" + std::to_string(motions.size());
-    motions.push_back({name, std::move(*m)});
-  }
+  Result<std::vector<handoff::NamedMotion>> named = read_named_motions(a.motions);
+  if (!named) return report(named.status());
+  const std::vector<handoff::NamedMotion>& motions = *named;
   Status s = io::write_file_atomic(a.output, [&](std::FILE* out) {
     return handoff::write_gltf_avatar(*rig, motions, {.mode = *mode, .fps = a.fps}, out,
                                       ext == ".glb");
@@ -94,8 +96,11 @@ void add_export_command(CLI::App& app, Action& run) {
       "hard). both: skin, plus the parts under the node splatrig_parts, hidden "
       "(KHR_node_visibility) for users to switch.");
   sub->add_option("RIG", args->rig, "Rig directory (written by bind or rig)")->required();
-  sub->add_option("-o,--output", args->output, "Output .glb (binary) or .gltf (embedded buffer)")
-      ->required();
+  sub->add_option("-o,--output", args->output, "Output .glb (binary) or .gltf (embedded buffer)");
+  sub->add_option("--html", args->html,
+                  "Instead of -o: write the browser player and pose editor as a static folder "
+                  "(index.html, the rig, three.js and Spark from the npm cache) that any web "
+                  "server can host; `splatrig view` serves the same page");
   sub->add_option("--motion", args->motions,
                   "Motion JSON (splatrig.motion/1, e.g. transfer output) or a pose (commands, "
                   "e.g. pose --save-commands: a one-frame animation); repeatable, each becomes an "

@@ -25,5 +25,6 @@ void add_rig_command(CLI::App& app, Action& run);
 void add_transfer_command(CLI::App& app, Action& run);
 void add_eval_command(CLI::App& app, Action& run);
 void add_export_command(CLI::App& app, Action& run);
+void add_view_command(CLI::App& app, Action& run);
 
 }  // namespace splatrig::cli

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   add_transfer_command(app, run);
   add_eval_command(app, run);
   add_export_command(app, run);
+  add_view_command(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -7,6 +7,7 @@
 #include <system_error>
 
 #include "splatrig/io/file_bytes.h"
+#include "splatrig/rig/motion.h"
 #include "splatrig/render/renderer.h"
 
 namespace splatrig::cli {
@@ -355,6 +356,19 @@ std::string joint_names_help() {
       out += std::string(" = ") + vrm + " = mixamorig:" + rig::mixamo_bone_name(j);
   }
   return out + ".";
+}
+
+Result<std::vector<handoff::NamedMotion>> read_named_motions(const std::vector<std::string>& paths) {
+  std::vector<handoff::NamedMotion> motions;
+  for (const std::string& path : paths) {
+    Result<rig::Motion> m = rig::read_motion_or_pose(path);
+    if (!m) return m.status();
+    std::string name = std::filesystem::path(path).stem().string();
+    for (const handoff::NamedMotion& other : motions)
+      if (other.name == name) name += "_" + std::to_string(motions.size());
+    motions.push_back({name, std::move(*m)});
+  }
+  return motions;
 }
 
 }  // namespace splatrig::cli

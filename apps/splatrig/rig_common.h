@@ -10,6 +10,7 @@
 
 #include "splatrig/core/gaussian_cloud.h"
 #include "splatrig/core/status.h"
+#include "splatrig/handoff/gltf_avatar.h"
 #include "splatrig/io/image.h"
 #include "splatrig/render/camera.h"
 #include "splatrig/rig/contact_binding.h"
@@ -117,5 +118,9 @@ Status write_text_file(const std::string& path, const std::string& text);
 // The joints commands name, for --help: "Joints (id name = VRM humanoid = Mixamo): 0 nose, ...,
 // 11 left_shoulder = leftUpperArm = mixamorig:LeftArm, ...".
 std::string joint_names_help();
+
+// --motion files (motions or poses, rig::read_motion_or_pose), each named after its file's stem
+// (made unique with _<index>): what export and view play.
+Result<std::vector<handoff::NamedMotion>> read_named_motions(const std::vector<std::string>& paths);
 
 }  // namespace splatrig::cli

@@ -90,6 +90,23 @@ Result<Motion> read_motion_json(const std::string& path) {
   return m;
 }
 
+Result<Motion> read_motion_or_pose(const std::string& path) {
+  Result<Json> root = detail::read_json_file(path);
+  if (!root) return root.status();
+  if (root->is_object() && root->contains("frames")) {
+    Result<Motion> m = parse_document(*root);
+    if (!m) return m.status().with_file(path);
+    return m;
+  }
+  Result<std::vector<RotationCommand>> commands = read_commands_json(path);
+  if (!commands) return commands.status();
+  Motion m;
+  m.frames.push_back({*commands});
+  m.frames.back().t_s = 0;
+  m.source = path;
+  return m;
+}
+
 std::string motion_to_json(const Motion& motion) {
   nlohmann::ordered_json j;
   j["format"] = kMotionFormat;

@@ -43,6 +43,9 @@ double frame_time(const Motion& motion, std::size_t k);
 Result<Motion> parse_motion_json(std::string_view text, const std::string& source_name);
 Result<Motion> read_motion_json(const std::string& path);
 std::string motion_to_json(const Motion& motion);
+// A motion file (an object with "frames"), or a pose file (splatrig.pose/1 or a bare command
+// list, as `pose --save-commands` writes): one frame at t = 0, source = path. The readers' errors.
+Result<Motion> read_motion_or_pose(const std::string& path);
 Status write_motion_json(const Motion& motion, const std::string& path);  // atomic
 
 enum class Interpolation {
