@@ -77,6 +77,12 @@ JSON
   --width 384 --height 512 --yaw 55
 "$bin" export "$out/rig" -o "$out/demo.glb" --mode both --motion "$out/fig6_motion.json"
 "$bin" export "$out/rig" -o "$out/demo_parts.glb" --mode parts --motion "$out/fig6_motion.json"
+# The browser player as a static folder (needs npm's three and Spark: scripts/fetch_npm_tools.sh).
+player=""
+if "$(dirname "$0")/fetch_npm_tools.sh" >/dev/null 2>&1 &&
+   "$bin" export "$out/rig" --html "$out/player" --motion "$out/fig6_motion.json"; then
+  player="$out/player"
+fi
 
 echo
 echo "== transform / convert / info"
@@ -99,3 +105,6 @@ echo "                 only: plays in any KHR_gaussian_splatting loader; README:
 echo "   skinning:     $out/hard_vs_smooth.png (hard binding | smooth weights + DQS)"
 echo "   rig:          $out/rig/ (report: $out/rig/report/report.html), posed still $out/posed.png"
 echo "   avatar:       $avatar ($out/front.png), spin $out/spin.gif"
+echo "   player:       $bin view $out/rig --motion $out/fig6_motion.json   then open the URL it"
+echo "                 prints (http://127.0.0.1:8765/): play the motion, orbit, pose joints, save"
+echo "                 pose.json${player:+; the same page as a folder: $player (any web server)}"

@@ -14,7 +14,7 @@
 #include <utility>
 
 #include "splatrig/io/file_bytes.h"
-#include "splatrig/io/inria_ply.h"
+#include "splatrig/io/spz.h"
 #include "splatrig/io/splat_file.h"
 #include "splatrig/render/camera.h"
 #include "splatrig/rig/motion.h"
@@ -129,7 +129,7 @@ std::string viewer_json(const rig::RigData& rig, const std::vector<NamedMotion>&
   j["format"] = "splatrig.view/1";
   j["count"] = rig.avatar.size();
   j["sh_degree"] = rig.avatar.sh_degree;
-  j["avatar"] = "avatar.ply";
+  j["avatar"] = "avatar.spz";
   j["skin"] = "skin.bin";
   j["skinning"] = rig.weights ? "dqs" : "hard";
   j["bone_set"] = rig::bone_set_name(rig.binding.bone_set);
@@ -187,17 +187,18 @@ Result<std::vector<ViewerFile>> viewer_files(const rig::RigData& rig,
   Result<std::vector<std::uint16_t>> skin = viewer_skin(rig);
   if (!skin) return skin.status();
   files.push_back({"rig/view.json", viewer_json(rig, motions, options), true});
-  // The avatar as an INRIA ply, through a memory stream.
+  // The avatar as .spz (version 3: gzip, which every Spark reads), through a memory stream:
+  // about a quarter of the ply's bytes at SH degree 3.
   char* buf = nullptr;
   std::size_t len = 0;
   std::FILE* mem = open_memstream(&buf, &len);
   if (!mem) return write_error("cannot open a memory stream for the avatar");
-  Status s = io::write_inria_ply(rig.avatar, mem);
+  Status s = io::write_spz(rig.avatar, mem, {.version = 3});
   std::fclose(mem);
-  std::string ply(buf ? buf : "", buf ? len : 0);
+  std::string avatar(buf ? buf : "", buf ? len : 0);
   std::free(buf);
   if (!s) return s;
-  files.push_back({"rig/avatar.ply", std::move(ply), true});
+  files.push_back({"rig/avatar.spz", std::move(avatar), true});
   files.push_back({"rig/skin.bin",
                    std::string(reinterpret_cast<const char*>(skin->data()),
                                skin->size() * sizeof(std::uint16_t)),

@@ -7,7 +7,8 @@
 //                                                     cache (scripts/fetch_npm_tools.sh)
 //   rig/view.json        splatrig.view/1: counts, joints (id, names, parent, rest position),
 //                        depth-first order, bones (joint pair, carrier), camera, motions
-//   rig/avatar.ply       the rest avatar (rig frame, INRIA ply as written by io)
+//   rig/avatar.spz       the rest avatar (rig frame; .spz version 3, which Spark reads: about
+//                        64 bytes per Gaussian at SH degree 3, 20 at degree 0)
 //   rig/skin.bin         per Gaussian 4 x uint16, Spark's SplatSkinning layout: weight in
 //                        1/255 (low byte) + bone index << 8; the weights of a Gaussian sum to
 //                        255; unbound Gaussians point at bone `bones` (the identity)

@@ -32,7 +32,7 @@ try {
       '--ignore-gpu-blocklist', '--disable-gpu-sandbox'] });
 } catch (e) { skip(`Chromium does not start: ${String(e.message).split('\n')[0]}`); }
 const cam = jobs.camera;
-const page = await browser.newPage({ viewport: { width: cam ? cam.width : 1024, height: cam ? cam.height : 768 } });
+const page = await browser.newPage({ viewport: { width: cam ? cam.width : 1280, height: cam ? cam.height : 800 } });
 page.setDefaultTimeout(opt.timeoutMs);
 const problems = [];
 page.on('console', (m) => { if (m.type() === 'error') problems.push(`console error: ${m.text()}`); });
@@ -67,7 +67,11 @@ try {
       writeFileSync(s.out, text);
       out.steps.push({ out: s.out });
     } else if (s.screenshot) {
-      await page.evaluate((c) => { window.splatrig.showSkeleton(true); if (c) window.splatrig.setPose(c); }, s.commands || null);
+      await page.evaluate(([c, t]) => {
+        window.splatrig.showSkeleton(true);
+        if (c) window.splatrig.setPose(c);
+        if (t !== null) { window.splatrig.setMotion(0); window.splatrig.setTime(t); }
+      }, [s.commands || null, s.time ?? null]);
       await page.waitForTimeout(s.waitMs || 1500);
       await page.screenshot({ path: s.screenshot });
       out.steps.push({ screenshot: s.screenshot });

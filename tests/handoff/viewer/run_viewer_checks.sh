@@ -93,7 +93,7 @@ fi
 
 # export --html writes what the server serves.
 "$bin" export rig --html site --motion motion.json >/dev/null 2>&1
-for f in index.html viewer.js rig_math.js rig/view.json rig/skin.bin rig/avatar.ply rig/motion_0.json; do
+for f in index.html viewer.js rig_math.js rig/view.json rig/skin.bin rig/avatar.spz rig/motion_0.json; do
   node -e "fetch('${url}$f').then(r => r.arrayBuffer()).then(b => process.stdout.write(Buffer.from(b)))" > served.bin
   cmp -s served.bin "site/$f" || { echo "FAIL: site/$f differs from what view serves"; status=1; }
 done
