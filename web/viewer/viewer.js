@@ -298,7 +298,15 @@ window.splatrig = {
   motionJson: (fps = 1) => motionJson(state.keys, fps),
   loadMotion: (json, name = 'motion') => addMotion(json, name),
   setMotion,
-  setTime(t) { state.time = t; applyPose(); },
+  setTime(t) {
+    state.time = t;
+    if (state.motion >= 0) {
+      const mo = state.motions[state.motion], end = mo.times[mo.times.length - 1];
+      $('time').value = end > 0 ? t / end : 0;
+    }
+    $('clock').textContent = `${t.toFixed(2)} s`;
+    applyPose();
+  },
   play() { state.playing = true; },
   pause() { state.playing = false; },
   setCamera(cam) { state.fixedCamera = cam; applyCamera(cam); resize(); },
