@@ -1,6 +1,6 @@
 // splatrig animate RIG_DIR MOTION.json -o anim.gif|anim.mp4|frames/ [--ply|--spz|--sog] [--steps N]
 //   [--interp slerp|angle] [--fps F] [--frames-dir DIR] [--width W --height H]
-//   [--background R,G,B] [--sh-degree N] [--threads N]
+//   [--background R,G,B] [--sh-degree N] [--threads N] [--frames A:B|I/S]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +10,7 @@
 
 #include "commands.h"
 #include "exit_codes.h"
+#include "frame_range.h"
 #include "progress.h"
 #include "render_settings.h"
 #include "rig_common.h"
@@ -27,11 +28,12 @@ namespace {
 constexpr int kDefaultSide = 512;
 
 struct AnimateArgs {
-  std::string rig, motion, output, interp = "slerp", frames_dir, skinning = "dqs";
+  std::string rig, motion, output, interp = "slerp", frames_dir, skinning = "dqs", frames;
   int steps = 0;   // 0: 10 for key-frame motions; timed motions (frames with "t") are resampled
   double fps = 0;  // 0: the motion's fps × steps (timed motions: the motion's fps)
   double yaw = 0;
   bool ply = false, spz = false, sog = false;  // a splat sequence instead of pictures
+  bool frames_given = false;                   // --frames (a shard), even if empty
   bool sequence() const { return ply || spz || sog; }
   RenderSettings settings;
 };
@@ -65,12 +67,15 @@ Status pose_each(const rig::RigData& r, const std::vector<rig::Pose>& poses, rig
   return Status::ok();
 }
 
-// --ply / --spz / --sog: every pose written as a splat file into the -o directory, nothing rendered.
+// --ply / --spz / --sog: every pose written as a splat file into the -o directory, nothing
+// rendered. A shard (--frames) writes its span's frames under their numbers in the whole run.
 int write_splat_sequence(const AnimateArgs& a, const rig::RigData& r,
-                         const std::vector<rig::Pose>& poses, rig::Skinning skin, double fps) {
+                         const std::vector<rig::Pose>& poses, rig::Skinning skin, double fps,
+                         bool shard, const FrameSpan& span, std::int64_t total) {
   const std::string extension = a.spz ? ".spz" : a.sog ? ".sog" : ".ply";
   Result<std::unique_ptr<io::SplatSequenceWriter>> seq =
-      io::SplatSequenceWriter::open(a.output, extension);
+      shard ? open_shard_splat_writer(a.output, extension, span.first)
+            : io::SplatSequenceWriter::open(a.output, extension);
   if (!seq) return report(seq.status());
   if (Status s = pose_each(r, poses, skin, a.settings.threads,
                            [&](const GaussianCloud& posed) { return (*seq)->add_frame(posed); });
@@ -78,8 +83,10 @@ int write_splat_sequence(const AnimateArgs& a, const rig::RigData& r,
     return report(s);
   if (Status s = (*seq)->finish(); !s) return report(s);
   print_warnings(a.output, (*seq)->warnings());
-  std::fprintf(stderr, "splatrig: wrote %zu posed %s frames (%g fps, %zu Gaussians each) to %s\n",
-               poses.size(), extension.c_str() + 1, fps, r.avatar.size(), a.output.c_str());
+  std::fprintf(stderr,
+               "splatrig: posed %s, wrote them as %s files (%g fps, %zu Gaussians each) to %s\n",
+               describe_span(span, total).c_str(), extension.c_str() + 1, fps, r.avatar.size(),
+               a.output.c_str());
   return kExitOk;
 }
 
@@ -94,6 +101,17 @@ int run_animate(const AnimateArgs& a) {
   if (a.sequence() && *kind != io::AnimationKind::kPngSequence)
     return report(usage_error("with --ply, --spz or --sog, -o is a directory (frames/), not a file")
                       .with_file(a.output));
+  FrameSelection selection;
+  if (a.frames_given) {
+    Result<FrameSelection> sel = parse_frame_selection(a.frames);
+    if (!sel) return report(sel.status());
+    selection = *sel;
+    if (*kind != io::AnimationKind::kPngSequence)
+      return report(usage_error("--frames writes part of a run: -o must be a frame directory "
+                                "(frames/), which `splatrig encode frames/ -o anim.mp4 --fps F` "
+                                "turns into one file")
+                        .with_file(a.output));
+  }
   std::string frames_dir = a.frames_dir;
   if (!frames_dir.empty() && frames_dir.back() != '/') frames_dir += '/';
   Result<rig::Interpolation> mode = parse_interp(a.interp);
@@ -127,16 +145,29 @@ int run_animate(const AnimateArgs& a) {
     return report(usage_error("the frame rate (motion fps " + std::to_string(motion->fps) +
                               " x --steps " + std::to_string(steps) +
                               ") is outside (0, 1000]; give --fps"));
+  // --frames: this shard poses and writes only its span of the run's frames; every frame is a
+  // pose from rest, so nothing before the span needs computing.
+  const std::int64_t total = static_cast<std::int64_t>(poses->size());
+  Result<FrameSpan> span = select_frames(selection, total);
+  if (!span) return report(span.status());
+  if (selection.given)
+    *poses = std::vector<rig::Pose>(poses->begin() + span->first, poses->begin() + span->end);
 
-  if (a.sequence()) return write_splat_sequence(a, *r, *poses, *skin, fps);
+  if (a.sequence())
+    return write_splat_sequence(a, *r, *poses, *skin, fps, selection.given, *span, total);
 
   // Writers first, so an unwritable output fails before any rendering; an unfinished writer
   // removes its temporary output, so a failure leaves nothing.
-  auto writer = io::open_animation(a.output, {width, height, fps});
+  const io::AnimationOptions animation{width, height, fps};
+  auto open = [&](const std::string& path) {
+    return selection.given ? open_shard_png_writer(path, animation, span->first)
+                           : io::open_animation(path, animation);
+  };
+  auto writer = open(a.output);
   if (!writer) return report(writer.status());
   std::unique_ptr<io::AnimationWriter> frames;
   if (!frames_dir.empty()) {
-    auto f = io::open_animation(frames_dir, {width, height, fps});
+    auto f = open(frames_dir);
     if (!f) return report(f.status());
     frames = std::move(*f);
   }
@@ -173,9 +204,10 @@ int run_animate(const AnimateArgs& a) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::fprintf(stderr,
-               "splatrig: animated %zu Gaussians: %zu key frames, %zu frames at %dx%d, %g fps "
+               "splatrig: animated %zu Gaussians: %zu key frames, %s at %dx%d, %g fps "
                "(%s) in %.1f s, wrote %s%s%s\n",
-               r->avatar.size(), motion->frames.size(), poses->size(), width, height, fps,
+               r->avatar.size(), motion->frames.size(), describe_span(*span, total).c_str(), width,
+               height, fps,
                resample ? "resampled on quaternions at the output rate"
                         : (std::string(rig::interpolation_name(*mode)) + " interpolation, " +
                            std::to_string(steps) + " steps")
@@ -225,11 +257,16 @@ void add_animate_command(CLI::App& app, Action& run) {
   sub->add_flag("--sog", args->sog,
                 "The same as --ply, as PlayCanvas .sog bundles (version 3; about 15x smaller, "
                 "slower to write: each frame's SH palette is clustered)");
+  sub->add_option("--frames", args->frames, frames_option_help("frames of the animation"))
+      ->type_name("A:B|I/S");
   sub->add_option("--yaw", args->yaw,
                   "Turn the camera about +y towards the avatar's left, degrees (default 0: front)");
   add_render_settings(sub, &args->settings, kDefaultSide);
   sub->footer(kExitCodeHelp);
-  sub->callback([args, &run] { run = [args] { return run_animate(*args); }; });
+  sub->callback([args, sub, &run] {
+    args->frames_given = sub->count("--frames") > 0;
+    run = [args] { return run_animate(*args); };
+  });
 }
 
 }  // namespace splatrig::cli

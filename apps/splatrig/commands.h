@@ -16,6 +16,7 @@ void add_transform_command(CLI::App& app, Action& run);
 void add_synth_command(CLI::App& app, Action& run);
 void add_render_command(CLI::App& app, Action& run);
 void add_turntable_command(CLI::App& app, Action& run);
+void add_encode_command(CLI::App& app, Action& run);
 void add_align_command(CLI::App& app, Action& run);
 void add_bind_command(CLI::App& app, Action& run);
 void add_pose_command(CLI::App& app, Action& run);

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   add_synth_command(app, run);
   add_render_command(app, run);
   add_turntable_command(app, run);
+  add_encode_command(app, run);
   add_align_command(app, run);
   add_bind_command(app, run);
   add_pose_command(app, run);
