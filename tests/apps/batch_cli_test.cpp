@@ -1,6 +1,7 @@
-// Batch runs (README "Batch runs"): the --frames shards of animate, put together, are the single
-// run byte for byte: every frame file, and the GIF or MP4 that `encode` makes of them; shards may
-// write one directory at the same time. Bad ranges: exit 2, one line, nothing written.
+// Batch runs (README "Batch runs"): the --frames shards of animate and turntable, put together,
+// are the single run byte for byte: every frame file, and the GIF or MP4 that `encode` makes of
+// them; shards may write one directory at the same time. Bad ranges: exit 2, one line, nothing
+// written.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -136,6 +137,27 @@ TEST_F(BatchCli, SplatSequenceShardsPutTogetherAreTheSingleRun) {
   }
 }
 
+TEST_F(BatchCli, TurntableShardsPutTogetherAreTheSingleRun) {
+  // --frames N is still the orbit's length (as --count N).
+  const std::vector<std::string> base = {"turntable", file("avatar.ply"), "--width", "32"};
+  auto with = [&](std::vector<std::string> more) {
+    more.insert(more.begin(), base.begin(), base.end());
+    return run_cli(more);
+  };
+  auto r = with({"-o", tmp.file("full/"), "--frames", "7"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = with({"-o", tmp.file("full.gif"), "--count", "7"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* range : {":3", "3:"}) {
+    r = with({"-o", tmp.file("shards"), "--count", "7", "--frames", range});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  expect_same_files(tmp.file("full"), tmp.file("shards"));
+  r = run_cli({"encode", tmp.file("shards"), "-o", tmp.file("merged.gif")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expect_same_file(tmp.file("full.gif"), tmp.file("merged.gif"));
+}
+
 // Three shards started at once into a directory none of them finds: each creates it or finds it
 // made, and moves its frames in.
 TEST_F(BatchCli, ShardsWriteOneDirectoryAtTheSameTime) {
@@ -165,6 +187,15 @@ TEST_F(BatchCli, BadRangesAreRefusedWithNothingWritten) {
   // A single-file output with --frames: refused, naming the frame directory and the merge.
   expect_usage(animate({"-o", tmp.file("anim.mp4"), "--frames", "0:2"}), "frame directory");
   expect_usage(animate({"-o", tmp.file("anim.gif"), "--frames", "0:2"}), "splatrig encode");
+  expect_usage(
+      run_cli({"turntable", file("avatar.ply"), "-o", tmp.file("spin.gif"), "--frames", "0:2"}),
+      "splatrig encode");
+  expect_usage(run_cli({"turntable", file("avatar.ply"), "-o", tmp.file("t/"), "--count", "7",
+                        "--frames", "0:8"}),
+               "--frames '0:8'");
+  expect_usage(run_cli({"turntable", file("avatar.ply"), "-o", tmp.file("t/"), "--count", "7",
+                        "--frames", "9"}),
+               "--count");
 }
 
 TEST_F(BatchCli, EncodeNamesTheFirstMissingFrameAndWritesNothing) {
