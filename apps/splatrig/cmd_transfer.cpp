@@ -2,7 +2,7 @@
 // lite|full|heavy]
 //   [--animation NAME|INDEX] [--fps F] [--start S] [--end E] [--every N] [--skeletons S.json]
 //   [--map MAP.json]
-//   [--smooth R] [--partial] [--side-by-side OUT.mp4|gif] [--threads N]
+//   [--smooth R] [--partial] [--side-by-side OUT.mp4|gif|DIR/] [--frames A:B|I/S] [--threads N]
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -12,6 +12,7 @@
 
 #include "commands.h"
 #include "exit_codes.h"
+#include "frame_range.h"
 #include "progress.h"
 #include "rig_common.h"
 #include "splatrig/io/file_bytes.h"
@@ -30,10 +31,11 @@ namespace splatrig::cli {
 namespace {
 
 struct TransferArgs {
-  std::string source, rig, output, model = "full", skeletons, map, side_by_side, animation;
+  std::string source, rig, output, model = "full", skeletons, map, side_by_side, animation, frames;
   double fps = 0, start = 0, end = std::numeric_limits<double>::infinity();
   int every = 0, smooth = 0, threads = 0, height = 480;
   bool partial = false;
+  bool frames_given = false;  // --frames: a shard of the side-by-side frames
 };
 
 // Every-N from --every, else from --fps against the source rate, else 1.
@@ -44,16 +46,21 @@ int sampling_step(const TransferArgs& a, double source_fps) {
   return 1;
 }
 
+// The frames of `span` only (a shard, `shard`: written under their numbers in the whole run);
+// the frames before it are decoded and skipped.
 Status write_side_by_side(const TransferArgs& a, const rig::RigData& rig,
                           const motion::TransferResult& tr,
-                          const std::vector<pose::PoseResult>& poses, int every) {
+                          const std::vector<pose::PoseResult>& poses, int every,
+                          const FrameSpan& span, bool shard) {
   Result<std::unique_ptr<io::VideoReader>> reader = io::VideoReader::open(a.source);
   if (!reader) return reader.status();
   const int h = a.height;
   const int aw = (h * 3 / 4) & ~1;
   const int vw = static_cast<int>(
       std::lround(static_cast<double>((*reader)->width()) * h / (*reader)->height()));
-  auto writer = io::open_animation(a.side_by_side, {vw + aw, h, tr.motion.fps});
+  const io::AnimationOptions animation{vw + aw, h, tr.motion.fps};
+  auto writer = shard ? open_shard_png_writer(a.side_by_side, animation, span.first)
+                      : io::open_animation(a.side_by_side, animation);
   if (!writer) return writer.status();
   const auto rest = rig::rig_joint_positions(rig.skeleton);
   const render::Camera camera = rest_camera(rig.avatar, aw, h);
@@ -63,16 +70,21 @@ Status write_side_by_side(const TransferArgs& a, const rig::RigData& rig,
   ro.background = {1, 1, 1};
   render::Frame frame;
   GaussianCloud posed;
-  ProgressBar bar("side-by-side", static_cast<std::int64_t>(tr.poses.size()));
+  ProgressBar bar("side-by-side", span.size());
+  const auto end = static_cast<std::size_t>(span.end);
   std::size_t k = 0;
   int in_range = 0;
-  while (k < tr.poses.size()) {
+  while (k < end) {
     Result<std::optional<io::VideoFrame>> f = (*reader)->next();
     if (!f) return f.status();
     if (!f->has_value()) break;
     if ((*f)->timestamp_s < a.start) continue;
     if ((*f)->timestamp_s >= a.end) break;
     if (in_range++ % every != 0) continue;
+    if (static_cast<std::int64_t>(k) < span.first) {
+      ++k;
+      continue;
+    }
     io::Image video = (*f)->image;
     pose::draw_pose(video, poses[k]);
     // Dual-quaternion skinning with the rig's smooth weights (hard when it has none).
@@ -108,6 +120,21 @@ int run_transfer(const TransferArgs& a) {
   if (!a.side_by_side.empty())
     if (Result<io::AnimationKind> k = io::animation_kind(a.side_by_side); !k)
       return report(k.status());
+  // --frames: the tracking's state (ROI, 1-euro filters), the filling of frames with nobody and
+  // --smooth all reach across frames, so a shard tracks and retargets the whole clip, exactly as
+  // the single run does, and writes the whole motion (the same bytes in every shard); only the
+  // side-by-side frames, posed and rendered one by one, are split.
+  FrameSelection selection;
+  if (a.frames_given) {
+    Result<FrameSelection> sel = parse_frame_selection(a.frames);
+    if (!sel) return report(sel.status());
+    selection = *sel;
+    if (a.side_by_side.empty() ||
+        *io::animation_kind(a.side_by_side) != io::AnimationKind::kPngSequence)
+      return report(usage_error(
+          "--frames splits only the side-by-side frames (every shard tracks the whole clip and "
+          "writes the whole motion): give --side-by-side DIR/, a frame directory"));
+  }
   Result<rig::RigData> rig = rig::read_rig_dir(a.rig);
   if (!rig) return report(rig.status());
 
@@ -179,6 +206,9 @@ int run_transfer(const TransferArgs& a) {
 
   Result<motion::TransferResult> tr = motion::transfer(rig->skeleton, frames, ro);
   if (!tr) return report(tr.status());
+  const std::int64_t total = static_cast<std::int64_t>(tr->poses.size());
+  Result<FrameSpan> span = select_frames(selection, total);
+  if (!span) return report(span.status());
   OutputGuard guard;
   if (Status s = guard.add(rig::write_motion_json(tr->motion, a.output), a.output); !s)
     return report(s);
@@ -187,7 +217,9 @@ int run_transfer(const TransferArgs& a) {
     if (Status s = guard.add(write_text_file(a.skeletons, text), a.skeletons); !s) return report(s);
   }
   if (!a.side_by_side.empty())
-    if (Status s = guard.add(write_side_by_side(a, *rig, *tr, detections, every), a.side_by_side);
+    if (Status s =
+            guard.add(write_side_by_side(a, *rig, *tr, detections, every, *span, selection.given),
+                      a.side_by_side);
         !s)
       return report(s);
   guard.keep();
@@ -200,9 +232,11 @@ int run_transfer(const TransferArgs& a) {
       tr->limb_error.p95_deg, tr->limb_error.max_deg, tr->limb_error.bones,
       tr->torso_error.mean_deg, tr->torso_error.p95_deg, tr->torso_error.max_deg,
       tr->torso_error.bones);
-  std::fprintf(stderr, "splatrig: wrote %s (%zu frames from %s)%s%s\n", a.output.c_str(),
-               tr->motion.frames.size(), a.source.c_str(), a.side_by_side.empty() ? "" : " and ",
-               a.side_by_side.c_str());
+  std::fprintf(
+      stderr, "splatrig: wrote %s (%zu frames from %s)%s%s%s\n", a.output.c_str(),
+      tr->motion.frames.size(), a.source.c_str(), a.side_by_side.empty() ? "" : " and ",
+      a.side_by_side.c_str(),
+      selection.given ? (" (side-by-side " + describe_span(*span, total) + ")").c_str() : "");
   return kExitOk;
 }
 
@@ -252,13 +286,23 @@ void add_transfer_command(CLI::App& app, Action& run) {
   sub->add_option("--side-by-side", args->side_by_side,
                   "Video: also write OUT.mp4/.gif with the source frame (detected skeleton drawn) "
                   "next to the posed avatar");
+  sub->add_option(
+         "--frames", args->frames,
+         frames_option_help("side-by-side frames (of the motion's frames)", "--side-by-side") +
+             ". Every shard still tracks the whole clip and writes the whole motion (the same "
+             "bytes): BlazePose's tracking and the filling of frames with nobody reach across "
+             "frames")
+      ->type_name("A:B|I/S");
   sub->add_option("--height", args->height, "Side-by-side height, pixels")
       ->capture_default_str()
       ->check(CLI::Range(64, 4096));
   sub->add_option("--threads", args->threads, "Threads (default 0: all cores)")
       ->check(CLI::Range(0, 1024));
   sub->footer(kExitCodeHelp);
-  sub->callback([args, &run] { run = [args] { return run_transfer(*args); }; });
+  sub->callback([args, sub, &run] {
+    args->frames_given = sub->count("--frames") > 0;
+    run = [args] { return run_transfer(*args); };
+  });
 }
 
 }  // namespace splatrig::cli

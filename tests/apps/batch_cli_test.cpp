@@ -1,7 +1,7 @@
-// Batch runs (README "Batch runs"): the --frames shards of animate and turntable, put together,
-// are the single run byte for byte: every frame file, and the GIF or MP4 that `encode` makes of
-// them; shards may write one directory at the same time. Bad ranges: exit 2, one line, nothing
-// written.
+// Batch runs (README "Batch runs"): the --frames shards of animate, turntable and transfer's
+// side-by-side, put together, are the single run byte for byte: every frame file, and the GIF or
+// MP4 that `encode` makes of them; shards may write one directory at the same time. Bad ranges:
+// exit 2, one line, nothing written.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "splatrig/pose/model_files.h"
 #include "test_support.h"
 
 namespace splatrig {
@@ -196,6 +197,18 @@ TEST_F(BatchCli, BadRangesAreRefusedWithNothingWritten) {
   expect_usage(run_cli({"turntable", file("avatar.ply"), "-o", tmp.file("t/"), "--count", "7",
                         "--frames", "9"}),
                "--count");
+  // transfer: only the side-by-side frames are split, into a directory (checked before any
+  // input is read).
+  expect_usage(run_cli({"transfer", tmp.file("clip.mp4"), "--rig", file("rig"), "-o",
+                        tmp.file("m.json"), "--frames", "0:2"}),
+               "--side-by-side DIR/");
+  expect_usage(
+      run_cli({"transfer", tmp.file("clip.mp4"), "--rig", file("rig"), "-o", tmp.file("m.json"),
+               "--side-by-side", tmp.file("s.mp4"), "--frames", "0/2"}),
+      "--side-by-side DIR/");
+  expect_usage(run_cli({"transfer", tmp.file("clip.mp4"), "--rig", file("rig"), "-o",
+                        tmp.file("m.json"), "--side-by-side", tmp.file("s/"), "--frames", "2:1"}),
+               "empty");
 }
 
 TEST_F(BatchCli, EncodeNamesTheFirstMissingFrameAndWritesNothing) {
@@ -216,6 +229,39 @@ TEST_F(BatchCli, EncodeNamesTheFirstMissingFrameAndWritesNothing) {
   auto names = tmp.entries();
   std::sort(names.begin(), names.end());
   EXPECT_EQ(names, (std::vector<std::string>{"f", "g"}));
+}
+
+// transfer: every shard tracks the whole clip and writes the whole motion (and --skeletons), the
+// same bytes as the single run; the side-by-side frames are split. The clip: a turntable of a
+// denser synthetic human, which BlazePose (lite) tracks.
+TEST_F(BatchCli, TransferShardsPutTogetherAreTheSingleRun) {
+  if (!pose::model_path(pose::ModelKind::kPoseDetection).is_ok() ||
+      !pose::model_path(pose::ModelKind::kPoseLandmarkLite).is_ok())
+    GTEST_SKIP() << "pose models not fetched (scripts/fetch_models.sh)";
+  ASSERT_EQ(run_cli({"synth", "-o", tmp.file("person.ply"), "--gaussians", "10000"}).exit_code, 0);
+  auto r = run_cli({"turntable", tmp.file("person.ply"), "-o", tmp.file("clip.mp4"), "--count", "3",
+                    "--width", "128"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto transfer = [&](const std::string& name, const std::vector<std::string>& more) {
+    std::vector<std::string> args = {"transfer",    tmp.file("clip.mp4"),
+                                     "--rig",       file("rig"),
+                                     "--model",     "lite",
+                                     "--height",    "64",
+                                     "-o",          tmp.file(name + ".json"),
+                                     "--skeletons", tmp.file(name + "_skeletons.json")};
+    args.insert(args.end(), more.begin(), more.end());
+    return run_cli(args);
+  };
+  r = transfer("full", {"--side-by-side", tmp.file("full/")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* range : {"0:1", "1:"}) {
+    const std::string name = std::string("shard") + range[0];
+    r = transfer(name, {"--side-by-side", tmp.file("shards/"), "--frames", range});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    expect_same_file(tmp.file("full.json"), tmp.file(name + ".json"));
+    expect_same_file(tmp.file("full_skeletons.json"), tmp.file(name + "_skeletons.json"));
+  }
+  expect_same_files(tmp.file("full"), tmp.file("shards"));
 }
 
 }  // namespace
