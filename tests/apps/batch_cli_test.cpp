@@ -233,7 +233,8 @@ TEST_F(BatchCli, EncodeNamesTheFirstMissingFrameAndWritesNothing) {
 
 // transfer: every shard tracks the whole clip and writes the whole motion (and --skeletons), the
 // same bytes as the single run; the side-by-side frames are split. The clip: a turntable of a
-// denser synthetic human, which BlazePose (lite) tracks.
+// denser synthetic human, which BlazePose (lite) tracks. One thread: XNNPACK's thread pool spins,
+// which costs seconds on a busy 2-core CI machine.
 TEST_F(BatchCli, TransferShardsPutTogetherAreTheSingleRun) {
   if (!pose::model_path(pose::ModelKind::kPoseDetection).is_ok() ||
       !pose::model_path(pose::ModelKind::kPoseLandmarkLite).is_ok())
@@ -248,7 +249,8 @@ TEST_F(BatchCli, TransferShardsPutTogetherAreTheSingleRun) {
                                      "--model",     "lite",
                                      "--height",    "64",
                                      "-o",          tmp.file(name + ".json"),
-                                     "--skeletons", tmp.file(name + "_skeletons.json")};
+                                     "--skeletons", tmp.file(name + "_skeletons.json"),
+                                     "--threads",   "1"};
     args.insert(args.end(), more.begin(), more.end());
     return run_cli(args);
   };
