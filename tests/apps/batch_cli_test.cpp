@@ -1,7 +1,9 @@
 // Batch runs (README "Batch runs"): the --frames shards of animate, turntable and transfer's
 // side-by-side, put together, are the single run byte for byte: every frame file, and the GIF or
 // MP4 that `encode` makes of them; shards may write one directory at the same time. Bad ranges:
-// exit 2, one line, nothing written.
+// exit 2, one line, nothing written. The examples in examples/batch/ run here as far as they can
+// without a cluster: the Slurm script as plain bash with the array variables set by hand, the GNU
+// parallel script where parallel is installed, the Kubernetes manifest read for its shard count.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,6 +11,8 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -24,6 +28,8 @@ using testing::read_bytes;
 using testing::run_cli;
 using testing::run_command;
 using testing::TempDir;
+
+const fs::path kExamples = fs::path(SPLATRIG_TESTS_DIR) / "../examples/batch";
 
 // 3 key frames, --steps 3: 7 frames at 6 fps.
 const char* kMotion = R"({"format": "splatrig.motion/1", "fps": 2, "frames": [
@@ -264,6 +270,55 @@ TEST_F(BatchCli, TransferShardsPutTogetherAreTheSingleRun) {
     expect_same_file(tmp.file("full_skeletons.json"), tmp.file(name + "_skeletons.json"));
   }
   expect_same_files(tmp.file("full"), tmp.file("shards"));
+}
+
+// examples/batch/slurm_array.sbatch is a bash script: run as three array tasks numbered from 1
+// (the index arithmetic takes SLURM_ARRAY_TASK_MIN off), then the merge its header gives.
+TEST_F(BatchCli, SlurmExampleShardsAndMergeAreTheSingleRun) {
+  const std::string out = tmp.file("frames");
+  for (int id = 1; id <= 3; ++id) {
+    const std::string env =
+        "SLURM_ARRAY_TASK_ID=" + std::to_string(id) +
+        " SLURM_ARRAY_TASK_MIN=1 SLURM_ARRAY_TASK_COUNT=3 SPLATRIG=" + quoted(SPLATRIG_CLI_PATH) +
+        " RIG=" + quoted(file("rig")) + " MOTION=" + quoted(file("motion.json")) +
+        " OUT=" + quoted(out) + " FPS=6 EXTRA='--steps 3 --width 48 --height 64'";
+    EXPECT_EQ(run_command(env + " bash " + quoted((kExamples / "slurm_array.sbatch").string()) +
+                          " 2>/dev/null && echo ok"),
+              "ok")
+        << "task " << id;
+  }
+  expect_same_files(file("full"), out);
+  const auto r = run_cli({"encode", out, "-o", out + ".mp4", "--fps", "6"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expect_same_file(file("full.mp4"), out + ".mp4");
+}
+
+TEST_F(BatchCli, ParallelExampleShardsAndMergeAreTheSingleRun) {
+  if (!testing::have_program("parallel")) GTEST_SKIP() << "GNU parallel is not installed";
+  const std::string out = tmp.file("out");
+  EXPECT_EQ(run_command("SPLATRIG=" + quoted(SPLATRIG_CLI_PATH) + " " +
+                        quoted((kExamples / "parallel.sh").string()) + " " + quoted(file("rig")) +
+                        " " + quoted(file("motion.json")) + " " + quoted(out) +
+                        " 6 3 --steps 3 --width 48 --height 64 >/dev/null 2>&1 && echo ok"),
+            "ok");
+  expect_same_files(file("full"), out + "/frames");
+  expect_same_file(file("full.mp4"), out + "/anim.mp4");
+}
+
+// The Indexed Job passes its pod's index as the shard, and its shard count is its completions.
+TEST(BatchExamples, KubernetesJobShardsAreItsCompletions) {
+  std::ifstream in(kExamples / "k8s_indexed_job.yaml");
+  ASSERT_TRUE(in);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string yaml = text.str();
+  EXPECT_NE(yaml.find("completionMode: Indexed"), std::string::npos);
+  EXPECT_NE(yaml.find("--frames \"$JOB_COMPLETION_INDEX/$SHARDS\""), std::string::npos);
+  std::smatch completions, shards;
+  ASSERT_TRUE(std::regex_search(yaml, completions, std::regex(R"re(\n  completions: (\d+))re")));
+  ASSERT_TRUE(
+      std::regex_search(yaml, shards, std::regex(R"re(name: SHARDS\n\s+value: "(\d+)")re")));
+  EXPECT_EQ(shards[1].str(), completions[1].str());
 }
 
 }  // namespace
