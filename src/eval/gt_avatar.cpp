@@ -5,12 +5,12 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <map>
 #include <numeric>
 
 #include "splatrig/autorig/evaluation.h"
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/io/file_bytes.h"
 #include "splatrig/io/splat_file.h"
 #include "splatrig/rig/skinning.h"
@@ -142,7 +142,7 @@ Status read_weights(const std::string& path, std::size_t n, std::size_t joint_co
   if (bytes.size() != 24 * n)
     return format_error(path + ": " + std::to_string(bytes.size()) + " bytes, expected 24 x " +
                         std::to_string(n) + " Gaussians = " + std::to_string(24 * n));
-  const auto* p = reinterpret_cast<const unsigned char*>(bytes.data());
+  const std::byte* p = bytes.data();
   rig::SkinWeights& out = a.weights;
   out.bone_count = static_cast<std::uint32_t>(joint_count);
   out.bone.resize(n);
@@ -152,14 +152,8 @@ Status read_weights(const std::string& path, std::size_t n, std::size_t joint_co
     std::array<float, 4> weight{};
     double sum = 0;
     for (int s = 0; s < 4; ++s) {
-      const unsigned char* q = p + 8 * i + 2 * s;
-      const std::uint16_t j = static_cast<std::uint16_t>(q[0] | (q[1] << 8));
-      const unsigned char* r = p + 8 * n + 16 * i + 4 * s;
-      const std::uint32_t bits =
-          static_cast<std::uint32_t>(r[0]) | (static_cast<std::uint32_t>(r[1]) << 8) |
-          (static_cast<std::uint32_t>(r[2]) << 16) | (static_cast<std::uint32_t>(r[3]) << 24);
-      float w;
-      std::memcpy(&w, &bits, 4);
+      const std::uint16_t j = load_u16_le(p + 8 * i + 2 * s);
+      const float w = load_f32_le(p + 8 * n + 16 * i + 4 * s);
       if (!std::isfinite(w) || w < 0 || w > 1.0001f)
         return format_error(path + ": Gaussian " + std::to_string(i) + " slot " +
                             std::to_string(s) + ": weight " + std::to_string(w) +

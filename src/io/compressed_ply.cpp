@@ -7,7 +7,8 @@
 // splat-transform reads them (the engine uses b·8/255 − 4, up to 1/64 apart).
 #include "splatrig/io/compressed_ply.h"
 
-#include "byte_codec.h"
+#include "opacity_byte.h"
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/core/sh.h"
 
 #include <algorithm>
@@ -227,7 +228,7 @@ Result<std::vector<ChunkBounds>> read_chunk_bounds(const PlyElement& chunk_el, c
   for (std::size_t c = 0; c < chunks.size(); ++c)
     for (std::size_t k = 0; k < l.bound_count; ++k) {
       const std::size_t at = base + c * row + l.bound_off[k];
-      const float v = detail::load_f32_le(bytes.data() + at);
+      const float v = load_f32_le(bytes.data() + at);
       if (!std::isfinite(v)) {
         const std::string_view name =
             k < kBoundNames.size() ? kBoundNames[k] : kColorNames[k - kBoundNames.size()];
@@ -296,10 +297,10 @@ Result<GaussianCloud> read_compressed_ply(const PlyHeader& header, std::span<con
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const float* b = (*chunks)[i / kCompressedChunkGaussians].v.data();
     const std::byte* row = bytes.data() + vertex_base + i * vertex_row;
-    const std::uint32_t pp = detail::load_u32_le(row + l.packed_off[0]);
-    const std::uint32_t pr = detail::load_u32_le(row + l.packed_off[1]);
-    const std::uint32_t ps = detail::load_u32_le(row + l.packed_off[2]);
-    const std::uint32_t pc = detail::load_u32_le(row + l.packed_off[3]);
+    const std::uint32_t pp = load_u32_le(row + l.packed_off[0]);
+    const std::uint32_t pr = load_u32_le(row + l.packed_off[1]);
+    const std::uint32_t ps = load_u32_le(row + l.packed_off[2]);
+    const std::uint32_t pc = load_u32_le(row + l.packed_off[3]);
 
     float* pos = &cloud.pos[i * 3];
     pos[0] = lerp(b[0], b[3], t.u11[pp >> 21]);
@@ -477,7 +478,7 @@ Status write_compressed_ply(const GaussianCloud& cloud, std::FILE* out) {
       b[15 + a] = chi;
     }
     for (std::size_t k = 0; k < kChunkFloats; ++k)
-      detail::store_f32_le(b[k], &buf[(c * kChunkFloats + k) * 4]);
+      store_f32_le(&buf[(c * kChunkFloats + k) * 4], b[k]);
   }
   if (Status s = write_all(out, buf, buf.size()); !s) return s;
 
@@ -502,10 +503,10 @@ Status write_compressed_ply(const GaussianCloud& cloud, std::FILE* out) {
                                (pack_unorm(normalize(color_of(f[2]), b[14], b[17]), 8) << 8) |
                                pack_unorm(alpha, 8);
       std::byte* row = &buf[(i - begin) * 16];
-      detail::store_u32_le(pp, row);
-      detail::store_u32_le(pr, row + 4);
-      detail::store_u32_le(ps, row + 8);
-      detail::store_u32_le(pc, row + 12);
+      store_u32_le(row, pp);
+      store_u32_le(row + 4, pr);
+      store_u32_le(row + 8, ps);
+      store_u32_le(row + 12, pc);
     }
     if (Status st = write_all(out, buf, (end - begin) * 16); !st) return st;
   }

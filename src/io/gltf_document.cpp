@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "splatrig/core/byte_codec.h"
+
 namespace splatrig::io {
 
 namespace {
@@ -57,29 +59,24 @@ bool fs_write(std::string*, const std::string&, const std::vector<unsigned char>
   return false;
 }
 
-std::uint32_t le32(std::span<const std::byte> b, std::size_t at) {
-  std::uint32_t v = 0;
-  for (std::size_t i = 0; i < 4; ++i) v |= std::to_integer<std::uint32_t>(b[at + i]) << (8 * i);
-  return v;
-}
-
 // The GLB container checked before tinygltf sees it (2.7 trusts the chunk lengths): header
 // "glTF", version 2, length = the file's; a JSON chunk, then at most a BIN chunk, all inside.
 Status check_glb(std::span<const std::byte> b, const std::string& source) {
   if (b.size() < 20) return bad(source, "GLB: shorter than its 20-byte header");
-  if (le32(b, 4) != 2)
-    return bad(source, "GLB: version " + std::to_string(le32(b, 4)) + " (2 expected)");
-  if (le32(b, 8) != b.size())
-    return bad(source, "GLB: the header says " + std::to_string(le32(b, 8)) +
+  if (load_u32_le(b.data() + 4) != 2)
+    return bad(source,
+               "GLB: version " + std::to_string(load_u32_le(b.data() + 4)) + " (2 expected)");
+  if (load_u32_le(b.data() + 8) != b.size())
+    return bad(source, "GLB: the header says " + std::to_string(load_u32_le(b.data() + 8)) +
                            " bytes, the file has " + std::to_string(b.size()));
-  const std::size_t json = le32(b, 12);
+  const std::size_t json = load_u32_le(b.data() + 12);
   if (std::memcmp(b.data() + 16, "JSON", 4) != 0)
     return bad(source, "GLB: the first chunk is not JSON");
   if (json > b.size() - 20) return bad(source, "GLB: the JSON chunk runs past the end");
   const std::size_t rest = b.size() - 20 - json;
   if (rest == 0) return Status::ok();
   if (rest < 8) return bad(source, "GLB: a truncated chunk after the JSON");
-  const std::size_t bin = le32(b, 20 + json);
+  const std::size_t bin = load_u32_le(b.data() + 20 + json);
   if (std::memcmp(b.data() + 24 + json, "BIN\0", 4) != 0)
     return bad(source, "GLB: the second chunk is not BIN");
   if (bin != rest - 8) return bad(source, "GLB: the BIN chunk's length does not match the file");
@@ -196,8 +193,7 @@ Result<std::vector<float>> gltf_accessor_floats(const tinygltf::Model& m, int in
         } else if (type == TINYGLTF_COMPONENT_TYPE_BYTE) {
           f = std::max(static_cast<float>(static_cast<std::int8_t>(e[c])) / 127.0f, -1.0f);
         } else {
-          std::uint16_t u;
-          std::memcpy(&u, e + 2 * c, 2);
+          const std::uint16_t u = load_u16_le(reinterpret_cast<const std::byte*>(e) + 2 * c);
           f = type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
                   ? static_cast<float>(u) / 65535.0f
                   : std::max(static_cast<float>(static_cast<std::int16_t>(u)) / 32767.0f, -1.0f);

@@ -9,6 +9,7 @@
 #include <mutex>
 
 #include "splatrig/core/bulk_allocator.h"
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/core/parallel_for.h"
 #include "splatrig/io/stream_write.h"
 
@@ -28,10 +29,6 @@ constexpr std::size_t kMinPartBytes = std::size_t{256} << 10;  // one thread's s
 
 std::size_t padded(std::size_t bytes) {
   return (bytes + kAlign - 1) / kAlign * kAlign;
-}
-
-void put_u32(std::array<std::byte, 4>& out, std::uint32_t v) {
-  for (std::size_t b = 0; b < 4; ++b) out[b] = static_cast<std::byte>((v >> (8 * b)) & 0xFFu);
 }
 
 }  // namespace
@@ -141,7 +138,7 @@ Status GltfWriter::write(std::FILE* out, bool binary) {
                          " bytes is more than a GLB holds (4 GiB)");
     std::array<std::byte, 4> word{};
     const auto u32 = [&](std::uint32_t v) {
-      put_u32(word, v);
+      store_u32_le(word.data(), v);
       return write_bytes(out, word.data(), word.size());
     };
     for (Status s : {write_bytes(out, "glTF", 4), u32(2), u32(static_cast<std::uint32_t>(total)),

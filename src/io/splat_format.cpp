@@ -3,7 +3,8 @@
 // w first; colour bytes /255).
 #include "splatrig/io/splat_format.h"
 
-#include "byte_codec.h"
+#include "opacity_byte.h"
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/core/sh.h"
 
 #include <algorithm>
@@ -57,13 +58,13 @@ Result<GaussianCloud> read_splat(std::span<const std::byte> bytes) {
     const std::byte* rec = bytes.data() + i * kSplatRecordBytes;
     const std::uint64_t at = i * kSplatRecordBytes;
     for (std::size_t a = 0; a < 3; ++a) {
-      const float p = detail::load_f32_le(rec + 4 * a);
+      const float p = load_f32_le(rec + 4 * a);
       if (!std::isfinite(p))
         return format_error("Gaussian " + std::to_string(i) + ": position " + kAxis[a] + " is " +
                             describe(p))
             .at_byte(at + 4 * a);
       cloud.pos[i * 3 + a] = p;
-      const float s = detail::load_f32_le(rec + kScaleOffset + 4 * a);
+      const float s = load_f32_le(rec + kScaleOffset + 4 * a);
       if (!(std::isfinite(s) && s > 0))
         return format_error("Gaussian " + std::to_string(i) + ": scale " + kAxis[a] + " is " +
                             describe(s) + " (must be finite and > 0)")
@@ -127,10 +128,10 @@ Status write_splat(const GaussianCloud& cloud, std::FILE* out) {
     for (std::size_t i = begin; i < end; ++i) {
       std::byte* rec = &buf[(i - begin) * kSplatRecordBytes];
       for (std::size_t a = 0; a < 3; ++a) {
-        detail::store_f32_le(cloud.pos[i * 3 + a], rec + 4 * a);
+        store_f32_le(rec + 4 * a, cloud.pos[i * 3 + a]);
         // exp under- or overflows far from any real Gaussian; keep the record readable.
         const float scale = std::clamp(std::exp(cloud.log_scale[i * 3 + a]), FLT_MIN, FLT_MAX);
-        detail::store_f32_le(scale, rec + kScaleOffset + 4 * a);
+        store_f32_le(rec + kScaleOffset + 4 * a, scale);
         const double f = cloud.sh_dc[i * 3 + a];
         rec[kColorOffset + a] = to_byte((0.5 + static_cast<double>(kShC0) * f) * 255.0);
       }

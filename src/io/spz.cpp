@@ -10,7 +10,8 @@
 #include <cstring>
 #include <limits>
 
-#include "byte_codec.h"
+#include "opacity_byte.h"
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/core/parallel_for.h"
 #include "splatrig/io/stream_write.h"
 
@@ -52,8 +53,8 @@ std::array<std::size_t, 6> block_bytes(int version, int sh_degree) {
 
 SpzHeader parse_header(std::span<const std::byte> h) {
   SpzHeader s;
-  s.version = static_cast<int>(detail::load_u32_le(h.data() + 4));
-  s.points = detail::load_u32_le(h.data() + 8);
+  s.version = static_cast<int>(load_u32_le(h.data() + 4));
+  s.points = load_u32_le(h.data() + 8);
   s.sh_degree = static_cast<int>(h[12]);
   s.fractional_bits = static_cast<int>(h[13]);
   s.flags = static_cast<std::uint8_t>(h[14]);
@@ -61,7 +62,7 @@ SpzHeader parse_header(std::span<const std::byte> h) {
 }
 
 Status check_header(const SpzHeader& h, std::span<const std::byte> raw, std::uint64_t bound) {
-  if (detail::load_u32_le(raw.data()) != kMagic) return bad("not an spz file (magic is not NGSP)");
+  if (load_u32_le(raw.data()) != kMagic) return bad("not an spz file (magic is not NGSP)");
   if (h.version < 2 || h.version > 4)
     return bad("version " + std::to_string(h.version) + " is not supported (2, 3 and 4 are)");
   if (h.sh_degree > kMaxStoredShDegree)
@@ -96,9 +97,7 @@ GaussianCloud decode(const SpzHeader& h, const std::array<std::span<const std::b
     for (std::size_t i = begin; i < end; ++i) {
       for (std::size_t a = 0; a < 3; ++a) {
         const std::byte* p = block[0].data() + 9 * i + 3 * a;
-        std::uint32_t f = static_cast<std::uint32_t>(p[0]) |
-                          (static_cast<std::uint32_t>(p[1]) << 8) |
-                          (static_cast<std::uint32_t>(p[2]) << 16);
+        std::uint32_t f = load_u24_le(p);
         if (f & 0x800000u) f |= 0xFF000000u;  // sign-extend the 24 bits
         c.pos[3 * i + a] = static_cast<float>(static_cast<std::int32_t>(f)) * to_metres;
         c.sh_dc[3 * i + a] =
@@ -108,7 +107,7 @@ GaussianCloud decode(const SpzHeader& h, const std::array<std::span<const std::b
       c.opacity_logit[i] = logit_of_alpha[u8(block[1], i)];
       std::array<float, 4> q{};  // x y z w
       if (h.version >= 3) {
-        std::uint32_t comp = detail::load_u32_le(block[4].data() + 4 * i);
+        std::uint32_t comp = load_u32_le(block[4].data() + 4 * i);
         const auto largest = static_cast<std::size_t>(comp >> 30);
         float sum = 0;
         for (int k = 3; k >= 0; --k) {
@@ -235,7 +234,7 @@ Result<GaussianCloud> read_v4(std::span<const std::byte> bytes, SpzHeader* heade
     return bad("an NGSP container of version " + std::to_string(h.version) + " (only 4 is)");
   if (Status s = check_header(h, bytes, bytes.size() * 1024 / 9); !s) return s;
   const auto streams = static_cast<std::size_t>(bytes[15]);
-  const std::size_t toc = detail::load_u32_le(bytes.data() + 16);
+  const std::size_t toc = load_u32_le(bytes.data() + 16);
   const std::size_t expected_streams = h.sh_degree > 0 ? 6 : 5;
   if (streams != expected_streams)
     return bad(std::to_string(streams) + " streams (" + std::to_string(expected_streams) +
@@ -263,8 +262,8 @@ Result<GaussianCloud> read_v4(std::span<const std::byte> bytes, SpzHeader* heade
   for (std::size_t b = 0, s = 0; b < 6; ++b) {
     const std::size_t want = sizes[b] * h.points;
     if (want == 0) continue;
-    const std::uint64_t packed = detail::load_u64_le(bytes.data() + toc + 16 * s);
-    const std::uint64_t unpacked = detail::load_u64_le(bytes.data() + toc + 16 * s + 8);
+    const std::uint64_t packed = load_u64_le(bytes.data() + toc + 16 * s);
+    const std::uint64_t unpacked = load_u64_le(bytes.data() + toc + 16 * s + 8);
     if (unpacked != want)
       return bad("stream " + std::to_string(s) + " holds " + std::to_string(unpacked) + " bytes, " +
                  std::to_string(want) + " expected");
@@ -317,8 +316,7 @@ std::array<std::vector<std::byte>, 6> encode(const GaussianCloud& c, int version
       for (std::size_t a = 0; a < 3; ++a) {
         const auto f = static_cast<std::uint32_t>(
             static_cast<std::int32_t>(std::round(c.pos[3 * i + a] * scale)));
-        for (std::size_t b = 0; b < 3; ++b)
-          out[0][9 * i + 3 * a + b] = static_cast<std::byte>((f >> (8 * b)) & 0xFFu);
+        store_u24_le(out[0].data() + 9 * i + 3 * a, f);
         out[2][3 * i + a] = static_cast<std::byte>(
             to_u8(c.sh_dc[3 * i + a] * (kColourScale * 255.0f) + 0.5f * 255.0f));
         out[3][3 * i + a] = static_cast<std::byte>(to_u8((c.log_scale[3 * i + a] + 10.0f) * 16.0f));
@@ -340,7 +338,7 @@ std::array<std::vector<std::byte>, 6> encode(const GaussianCloud& c, int version
             511.0f * (std::abs(q[j]) / static_cast<float>(M_SQRT1_2)) + 0.5f);
         comp = (comp << 10) | (sign << 9) | std::min<std::uint32_t>(mag, 511);
       }
-      detail::store_u32_le(comp, out[4].data() + 4 * i);
+      store_u32_le(out[4].data() + 4 * i, comp);
       for (std::size_t j = 0; j < k; ++j)
         for (std::size_t ch = 0; ch < 3; ++ch) {
           const int bucket = j < 3 ? 8 : 16;  // band 1: 5 bits; bands 2 and 3: 4 bits
@@ -357,9 +355,9 @@ std::array<std::vector<std::byte>, 6> encode(const GaussianCloud& c, int version
 }
 
 void put_header(std::byte* h, const GaussianCloud& c, int version, int fractional_bits) {
-  detail::store_u32_le(kMagic, h);
-  detail::store_u32_le(static_cast<std::uint32_t>(version), h + 4);
-  detail::store_u32_le(static_cast<std::uint32_t>(c.size()), h + 8);
+  store_u32_le(h, kMagic);
+  store_u32_le(h + 4, static_cast<std::uint32_t>(version));
+  store_u32_le(h + 8, static_cast<std::uint32_t>(c.size()));
   h[12] = static_cast<std::byte>(c.sh_degree);
   h[13] = static_cast<std::byte>(fractional_bits);
   h[14] = std::byte{0};
@@ -374,7 +372,7 @@ Result<GaussianCloud> read_spz(std::span<const std::byte> bytes, SpzHeader* head
   Result<GaussianCloud> c = [&]() -> Result<GaussianCloud> {
     if (bytes.size() >= 2 && bytes[0] == std::byte{0x1f} && bytes[1] == std::byte{0x8b})
       return read_legacy(bytes, &h, warnings);
-    if (bytes.size() >= 4 && detail::load_u32_le(bytes.data()) == kMagic)
+    if (bytes.size() >= 4 && load_u32_le(bytes.data()) == kMagic)
       return read_v4(bytes, &h, warnings);
     return bad("neither a gzip stream (versions 2, 3) nor an NGSP header (version 4)");
   }();
@@ -456,12 +454,12 @@ Status write_spz(const GaussianCloud& c, std::FILE* out, const SpzWriteOptions& 
     std::array<std::byte, kV4HeaderBytes> h{};
     put_header(h.data(), c, 4, fb);
     h[15] = static_cast<std::byte>(streams.size());
-    detail::store_u32_le(static_cast<std::uint32_t>(kV4HeaderBytes), h.data() + 16);
+    store_u32_le(h.data() + 16, static_cast<std::uint32_t>(kV4HeaderBytes));
     std::vector<std::byte> toc(16 * streams.size());
     for (std::size_t s = 0, b = 0; b < 6; ++b) {
       if (blocks[b].empty()) continue;
-      detail::store_u64_le(streams[s].size(), toc.data() + 16 * s);
-      detail::store_u64_le(blocks[b].size(), toc.data() + 16 * s + 8);
+      store_u64_le(toc.data() + 16 * s, streams[s].size());
+      store_u64_le(toc.data() + 16 * s + 8, blocks[b].size());
       ++s;
     }
     if (Status s = write_bytes(out, h.data(), h.size()); !s) return s;

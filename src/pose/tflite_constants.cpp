@@ -3,6 +3,7 @@
 #include <cstring>
 #include <string>
 
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/pose/float16.h"
 #include "splatrig/pose/sparse_tensor.h"
 #include "splatrig/pose/tflite_model.h"
@@ -67,14 +68,9 @@ Status Reader::read_int_constant(const std::string& where, int id, std::vector<i
   const std::size_t size = tensor_type_size(raw.type);
   values.clear();
   for (std::size_t i = 0; i < raw.bytes.size() / size; ++i) {
-    std::int64_t v = 0;
-    if (size == 4) {
-      std::int32_t v32;
-      std::memcpy(&v32, raw.bytes.data() + i * 4, 4);
-      v = v32;
-    } else {
-      std::memcpy(&v, raw.bytes.data() + i * 8, 8);
-    }
+    const std::int64_t v =
+        size == 4 ? std::int64_t{static_cast<std::int32_t>(load_u32_le(raw.bytes.data() + i * 4))}
+                  : static_cast<std::int64_t>(load_u64_le(raw.bytes.data() + i * 8));
     if (v < -kMaxTensorElements || v > kMaxTensorElements) {
       return fail(where + ": parameter value " + std::to_string(v) + " out of range");
     }
@@ -144,9 +140,7 @@ Status Reader::fold_dequantize(const std::string& where, int input, int output) 
   }
   out.data.resize(static_cast<std::size_t>(in.element_count));
   for (std::size_t i = 0; i < out.data.size(); ++i) {
-    std::uint16_t h;
-    std::memcpy(&h, raw_in.bytes.data() + 2 * i, 2);
-    out.data[i] = float16_to_float(h);
+    out.data[i] = float16_to_float(load_u16_le(raw_in.bytes.data() + 2 * i));
   }
   out.is_constant = true;
   return Status::ok();

@@ -15,6 +15,7 @@
 
 #include "json_fields.h"
 #include "rig_file_header.h"
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/core/parallel_for.h"
 #include "splatrig/io/file_bytes.h"
 
@@ -256,8 +257,7 @@ std::vector<std::byte> binding_to_bytes(const Binding& binding) {
                               binding.bone_count);
   std::byte* p = out.data() + kBindingHeaderBytes;
   for (std::uint16_t b : binding.bone) {
-    p[0] = static_cast<std::byte>(b & 0xFFu);
-    p[1] = static_cast<std::byte>(b >> 8);
+    store_u16_le(p, b);
     p += 2;
   }
   return out;
@@ -278,8 +278,7 @@ Result<Binding> parse_binding_bin(std::span<const std::byte> bytes,
   binding.bone.resize(static_cast<std::size_t>(h->count));
   const std::byte* p = bytes.data() + kBindingHeaderBytes;
   for (std::size_t i = 0; i < binding.bone.size(); ++i) {
-    const auto v = static_cast<std::uint16_t>(static_cast<unsigned>(p[2 * i]) |
-                                              (static_cast<unsigned>(p[2 * i + 1]) << 8));
+    const std::uint16_t v = load_u16_le(p + 2 * i);
     if (v != kUnbound && v >= bone_count)
       return fail(kBindingHeaderBytes + 2 * i, "Gaussian " + std::to_string(i) + ": bone index " +
                                                    std::to_string(v) + " out of range");

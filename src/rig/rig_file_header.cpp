@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "rig_kernels.h"
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/io/file_bytes.h"
 #include "splatrig/rig/binding.h"
 #include "splatrig/rig/skin_weights.h"
@@ -16,11 +16,11 @@ static_assert(kRigFileHeaderBytes == kBindingHeaderBytes &&
 void put_rig_file_header(std::byte* out, const RigFileFormat& format, BoneSet set,
                          std::uint64_t count, std::uint32_t bone_count) {
   std::memcpy(out, format.magic, 8);
-  put_u32(out + 8, format.version);
-  put_u32(out + 12, static_cast<std::uint32_t>(set));
-  put_u64(out + 16, count);
-  put_u32(out + 24, bone_count);
-  put_u32(out + 28, 0);
+  store_u32_le(out + 8, format.version);
+  store_u32_le(out + 12, static_cast<std::uint32_t>(set));
+  store_u64_le(out + 16, count);
+  store_u32_le(out + 24, bone_count);
+  store_u32_le(out + 28, 0);
 }
 
 Result<RigFileHeader> parse_rig_file_header(std::span<const std::byte> bytes,
@@ -35,16 +35,16 @@ Result<RigFileHeader> parse_rig_file_header(std::span<const std::byte> bytes,
                                   std::to_string(kRigFileHeaderBytes) + " bytes, file has " +
                                   std::to_string(bytes.size()) + ")");
   if (std::memcmp(bytes.data(), format.magic, 8) != 0) return fail(0, std::string(format.not_this));
-  const std::uint32_t version = get_u32(bytes.data() + 8);
+  const std::uint32_t version = load_u32_le(bytes.data() + 8);
   if (version != format.version)
     return fail(8, "unsupported " + kind + " version " + std::to_string(version) + " (expected " +
                        std::to_string(format.version) + ")");
-  const std::uint32_t set_value = get_u32(bytes.data() + 12);
+  const std::uint32_t set_value = load_u32_le(bytes.data() + 12);
   if (!is_bone_set(set_value)) return fail(12, "unknown bone set " + std::to_string(set_value));
   RigFileHeader h;
   h.bone_set = static_cast<BoneSet>(set_value);
-  h.count = get_u64(bytes.data() + 16);
-  h.bone_count = get_u32(bytes.data() + 24);
+  h.count = load_u64_le(bytes.data() + 16);
+  h.bone_count = load_u32_le(bytes.data() + 24);
   if (h.bone_count != bones_of(h.bone_set).size())
     return fail(24, "bone count " + std::to_string(h.bone_count) + " but bone set \"" +
                         bone_set_name(h.bone_set) + "\" has " +

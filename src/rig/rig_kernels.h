@@ -1,7 +1,6 @@
-// Private to the rig module: small pieces the rig sources share — little-endian integers for the
-// binary rig files (rig_file_header.cpp, weights.bin's floats) and the rigid per-bone kernel used
-// by the hard posing path (pose_apply.cpp) and by skinning's one-bone Gaussians (skinning.cpp), so
-// both do the same float arithmetic.
+// Private to the rig module: the rigid per-bone kernel used by the hard posing path
+// (pose_apply.cpp) and by skinning's one-bone Gaussians (skinning.cpp), so both do the same float
+// arithmetic.
 #pragma once
 
 #include <array>
@@ -14,23 +13,6 @@
 #include "splatrig/rig/pose.h"
 
 namespace splatrig::rig::detail {
-
-inline void put_u32(std::byte* p, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = static_cast<std::byte>((v >> (8 * i)) & 0xFFu);
-}
-inline void put_u64(std::byte* p, std::uint64_t v) {
-  for (int i = 0; i < 8; ++i) p[i] = static_cast<std::byte>((v >> (8 * i)) & 0xFFu);
-}
-inline std::uint32_t get_u32(const std::byte* p) {
-  std::uint32_t v = 0;
-  for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(p[i]) << (8 * i);
-  return v;
-}
-inline std::uint64_t get_u64(const std::byte* p) {
-  std::uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(p[i]) << (8 * i);
-  return v;
-}
 
 // One bone's rigid transform in the form the per-Gaussian loops use: float matrices rounded
 // once from double, and the bone's SH rotation.

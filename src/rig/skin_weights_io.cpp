@@ -5,7 +5,7 @@
 #include <cstring>
 
 #include "rig_file_header.h"
-#include "rig_kernels.h"
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/io/file_bytes.h"
 #include "splatrig/rig/skin_weights.h"
 
@@ -58,9 +58,6 @@ std::string check_slots(const BoneSlots& bone, const WeightSlots& weight, std::u
     return "weights sum to " + std::to_string(sum) + ", not 1";
   return {};
 }
-
-using detail::get_u32;
-using detail::put_u32;
 
 }  // namespace
 
@@ -123,13 +120,12 @@ std::vector<std::byte> weights_to_bytes(const SkinWeights& weights) {
   std::byte* p = out.data() + kWeightsHeaderBytes;
   for (const BoneSlots& b : weights.bone)
     for (std::uint16_t v : b) {
-      p[0] = static_cast<std::byte>(v & 0xFFu);
-      p[1] = static_cast<std::byte>(v >> 8);
+      store_u16_le(p, v);
       p += 2;
     }
   for (const WeightSlots& w : weights.weight)
     for (float v : w) {
-      put_u32(p, std::bit_cast<std::uint32_t>(v));
+      store_f32_le(p, v);
       p += 4;
     }
   return out;
@@ -155,9 +151,8 @@ Result<SkinWeights> parse_weights_bin(std::span<const std::byte> bytes,
   for (std::size_t i = 0; i < w.size(); ++i) {
     for (int k = 0; k < kMaxBonesPerGaussian; ++k) {
       const std::byte* q = bp + 8 * i + 2 * static_cast<std::size_t>(k);
-      w.bone[i][k] = static_cast<std::uint16_t>(static_cast<unsigned>(q[0]) |
-                                                (static_cast<unsigned>(q[1]) << 8));
-      w.weight[i][k] = std::bit_cast<float>(get_u32(wp + 16 * i + 4 * static_cast<std::size_t>(k)));
+      w.bone[i][k] = load_u16_le(q);
+      w.weight[i][k] = load_f32_le(wp + 16 * i + 4 * static_cast<std::size_t>(k));
     }
     int slot = 0;
     const std::string why = check_slots(w.bone[i], w.weight[i], bone_count, &slot);

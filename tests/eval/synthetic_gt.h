@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/core/synthetic_human.h"
 #include "splatrig/io/splat_file.h"
 #include "splatrig/rig/binding.h"
@@ -90,7 +91,7 @@ inline Folder write_folder(const std::filesystem::path& dir, std::size_t gaussia
 
   // GT weights: ours summed per carrier joint (= model joint).
   const std::size_t n = human.cloud.size();
-  std::vector<std::uint8_t> bytes(24 * n, 0);
+  std::vector<std::byte> bytes(24 * n);
   const auto bones = rig::bones_of(rig::kDefaultBoneSet);
   for (std::size_t i = 0; i < n; ++i) {
     std::array<std::uint16_t, 4> joint{};
@@ -105,8 +106,8 @@ inline Folder write_folder(const std::filesystem::path& dir, std::size_t gaussia
       weight[static_cast<std::size_t>(k)] += f.weights.weight[i][s];
     }
     for (std::size_t s = 0; s < 4; ++s) {
-      std::memcpy(&bytes[8 * i + 2 * s], &joint[s], 2);
-      std::memcpy(&bytes[8 * n + 16 * i + 4 * s], &weight[s], 4);
+      store_u16_le(&bytes[8 * i + 2 * s], joint[s]);
+      store_f32_le(&bytes[8 * n + 16 * i + 4 * s], weight[s]);
     }
   }
   std::ofstream(dir / "weights.bin", std::ios::binary)

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/io/ply_header.h"
 #include "test_support.h"
 
@@ -29,18 +30,11 @@ constexpr double kSqrt2 = 1.4142135623730951;
 using splatrig::testing::bytes_of;
 
 void put_u32(std::vector<std::byte>& out, std::uint32_t v) {
-  for (int k = 0; k < 4; ++k) out.push_back(static_cast<std::byte>((v >> (8 * k)) & 0xffu));
+  out.resize(out.size() + 4);
+  store_u32_le(out.data() + out.size() - 4, v);
 }
 void put_f32(std::vector<std::byte>& out, float v) {
   put_u32(out, std::bit_cast<std::uint32_t>(v));
-}
-std::uint32_t get_u32(const std::byte* p) {
-  std::uint32_t v = 0;
-  for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(p[k]) << (8 * k);
-  return v;
-}
-float get_f32(const std::byte* p) {
-  return std::bit_cast<float>(get_u32(p));
 }
 
 using splatrig::testing::capture;
@@ -316,12 +310,12 @@ TEST(CompressedPly, WriterHeaderAndChunkBounds) {
     const std::size_t begin = c * 256, end = std::min<std::size_t>(300, begin + 256);
     for (std::size_t a = 0; a < 3; ++a) {
       const auto p = chunk_range(begin, end, [&](std::size_t k) { return in.pos[k * 3 + a]; });
-      EXPECT_EQ(get_f32(chunk + (c * 18 + a) * 4), static_cast<float>(p.lo));
-      EXPECT_EQ(get_f32(chunk + (c * 18 + 3 + a) * 4), static_cast<float>(p.hi));
+      EXPECT_EQ(load_f32_le(chunk + (c * 18 + a) * 4), static_cast<float>(p.lo));
+      EXPECT_EQ(load_f32_le(chunk + (c * 18 + 3 + a) * 4), static_cast<float>(p.hi));
     }
   }
-  EXPECT_EQ(get_f32(chunk + 8 * 4), -20.0f);        // chunk 0 min_scale_z
-  EXPECT_EQ(get_f32(chunk + (18 + 9) * 4), 20.0f);  // chunk 1 max_scale_x
+  EXPECT_EQ(load_f32_le(chunk + 8 * 4), -20.0f);        // chunk 0 min_scale_z
+  EXPECT_EQ(load_f32_le(chunk + (18 + 9) * 4), 20.0f);  // chunk 1 max_scale_x
   auto out = decode(bytes);
   ASSERT_TRUE(out) << out.status().to_string();
   EXPECT_FLOAT_EQ(out->log_scale[5], -20.0f);
@@ -342,8 +336,8 @@ TEST(CompressedPly, WriterRotationBits) {
   auto header = parse_ply_header(bytes);
   ASSERT_TRUE(header);
   const std::byte* vertex = bytes.data() + header->data_offset + 18 * 4;
-  EXPECT_EQ(get_u32(vertex + 4) >> 30, 1u);
-  EXPECT_EQ(get_u32(vertex + 16 + 4) >> 30, 3u);
+  EXPECT_EQ(load_u32_le(vertex + 4) >> 30, 1u);
+  EXPECT_EQ(load_u32_le(vertex + 16 + 4) >> 30, 3u);
   auto out = decode(bytes);
   ASSERT_TRUE(out);
   const auto u1 = unit_quat_of(in, 1);

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/core/synthetic_cloud.h"
 #include "splatrig/io/gltf_writer.h"
 #include "splatrig/io/splat_file.h"
@@ -254,8 +255,8 @@ TEST(GltfSplats, BadFilesAreRefusedWithOneLine) {
   std::vector<std::byte> glb = encode(c, true);
   const auto patch_float = [&](std::vector<std::byte> bytes, float from, float to) {
     for (std::size_t k = 0; k + 4 <= bytes.size(); ++k)
-      if (std::memcmp(bytes.data() + k, &from, 4) == 0) {
-        std::memcpy(bytes.data() + k, &to, 4);
+      if (load_u32_le(bytes.data() + k) == std::bit_cast<std::uint32_t>(from)) {
+        store_f32_le(bytes.data() + k, to);
         return bytes;
       }
     ADD_FAILURE() << "value not found";

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <random>
 
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/core/synthetic_cloud.h"
 #include "splatrig/io/file_bytes.h"
 #include "splatrig/io/inria_ply.h"
@@ -229,7 +230,7 @@ TEST(InriaPlyBadInput, NonFiniteValuesAndZeroQuaternions) {
   const std::size_t row = (3 + 3 + 3 + 9 + 1 + 3 + 4) * 4;
   auto poke = [&](std::size_t vertex, std::size_t prop, float v) {
     auto b = good;
-    std::memcpy(b.data() + header_end + vertex * row + prop * 4, &v, 4);
+    store_f32_le(b.data() + header_end + vertex * row + prop * 4, v);
     return b;
   };
   const std::string nan = error_of(poke(2, 1, std::nanf("")));
@@ -238,8 +239,7 @@ TEST(InriaPlyBadInput, NonFiniteValuesAndZeroQuaternions) {
   EXPECT_NE(error_of(poke(0, 20, INFINITY)).find("non-finite"), std::string::npos);
   auto zero_q = good;
   for (std::size_t p = 22; p < 26; ++p) {
-    const float z = 0;
-    std::memcpy(zero_q.data() + header_end + 1 * row + p * 4, &z, 4);
+    store_f32_le(zero_q.data() + header_end + 1 * row + p * 4, 0.0f);
   }
   const std::string zq = error_of(zero_q);
   EXPECT_NE(zq.find("vertex 1 has a zero-length rotation quaternion"), std::string::npos) << zq;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "splatrig/core/byte_codec.h"
 #include "test_support.h"
 
 #include <bit>
@@ -20,8 +21,8 @@ namespace {
 constexpr double kC0 = 0.28209479177387814;
 
 void put_f32(std::vector<std::byte>& out, float v) {
-  const auto u = std::bit_cast<std::uint32_t>(v);
-  for (int k = 0; k < 4; ++k) out.push_back(static_cast<std::byte>((u >> (8 * k)) & 0xffu));
+  out.resize(out.size() + 4);
+  store_f32_le(out.data() + out.size() - 4, v);
 }
 
 struct Record {
@@ -105,11 +106,7 @@ TEST(SplatFormat, WriterExactBytes) {
   c.quat_wxyz = {2, 0, 0, 0};  // normalised to 1 → 256 → clamped 255
   const auto bytes = capture([&](std::FILE* f) { return write_splat(c, f); });
   ASSERT_EQ(bytes.size(), 32u);
-  const auto f32 = [&](std::size_t off) {
-    std::uint32_t u = 0;
-    for (int k = 0; k < 4; ++k) u |= static_cast<std::uint32_t>(bytes[off + k]) << (8 * k);
-    return std::bit_cast<float>(u);
-  };
+  const auto f32 = [&](std::size_t off) { return load_f32_le(bytes.data() + off); };
   EXPECT_EQ(f32(0), 1.0f);
   EXPECT_EQ(f32(8), 3.0f);
   EXPECT_EQ(f32(12), 1.0f);

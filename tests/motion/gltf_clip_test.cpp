@@ -14,6 +14,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/core/synthetic_human.h"
 #include "splatrig/motion/transfer.h"
 #include "splatrig/rig/pose.h"
@@ -318,9 +319,7 @@ TEST(GltfClip, BadFilesAreRefusedWithOneLine) {
     // A BIN chunk claiming more bytes than the file has (tinygltf 2.7 would read past the end;
     // found by fuzz_gltf_clip): refused before tinygltf sees it.
     std::vector<std::byte> b = good;
-    const std::uint32_t json =
-        std::to_integer<std::uint32_t>(b[12]) | std::to_integer<std::uint32_t>(b[13]) << 8 |
-        std::to_integer<std::uint32_t>(b[14]) << 16 | std::to_integer<std::uint32_t>(b[15]) << 24;
+    const std::uint32_t json = load_u32_le(b.data() + 12);
     b[20 + json] = static_cast<std::byte>(std::to_integer<int>(b[20 + json]) + 16);
     EXPECT_NE(message(b).find("BIN chunk"), std::string::npos);
   }

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gt_avatars.h"
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/io/splat_file.h"
 #include "splatrig/rig/binding.h"
 #include "test_support.h"
@@ -59,8 +60,10 @@ Agreement measure(const std::filesystem::path& dir, BoneSet set, std::size_t* ga
   for (std::size_t i = 0; i < n; ++i) {
     std::uint16_t idx[4];
     float wt[4];
-    std::memcpy(idx, w.data() + i * 8, 8);
-    std::memcpy(wt, w.data() + n * 8 + i * 16, 16);
+    for (std::size_t k = 0; k < 4; ++k) {
+      idx[k] = load_u16_le(w.data() + i * 8 + 2 * k);
+      wt[k] = load_f32_le(w.data() + n * 8 + i * 16 + 4 * k);
+    }
     int best = 0;
     for (int k = 1; k < 4; ++k)
       if (wt[k] > wt[best]) best = k;

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gt_avatars.h"
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/core/sh.h"
 #include "splatrig/core/synthetic_human.h"
 #include "splatrig/io/splat_file.h"
@@ -400,8 +401,7 @@ TEST(WeightsBin, CorruptedFieldsAreRejectedWithTheirOffset) {
   const std::size_t n = small_weights().size();
   const std::size_t wbase = kWeightsHeaderBytes + 8 * n;
   auto put_f32 = [](std::vector<std::byte>& b, std::size_t at, float v) {
-    const auto u = std::bit_cast<std::uint32_t>(v);
-    for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::byte>((u >> (8 * i)) & 0xFFu);
+    store_f32_le(b.data() + at, v);
   };
   struct Case {
     const char* what;
@@ -507,11 +507,9 @@ Distance region_distance(const SkinWeights& w, const std::vector<std::byte>& gt_
     if (w.is_unbound(i)) continue;
     std::array<double, kRegionCount> ours{}, gt{};
     for (int k = 0; k < 4; ++k) ours[region_of_bone(bones[w.bone[i][k]])] += w.weight[i][k];
-    std::uint16_t idx[4];
-    float wt[4];
-    std::memcpy(idx, gt_bytes.data() + i * 8, 8);
-    std::memcpy(wt, gt_bytes.data() + n * 8 + i * 16, 16);
-    for (int k = 0; k < 4; ++k) gt[joint_region.at(idx[k])] += wt[k];
+    for (std::size_t k = 0; k < 4; ++k)
+      gt[joint_region.at(load_u16_le(gt_bytes.data() + i * 8 + 2 * k))] +=
+          load_f32_le(gt_bytes.data() + n * 8 + i * 16 + 4 * k);
     double tv = 0, gt_max = 0;
     for (int r = 0; r < kRegionCount; ++r) {
       tv += std::fabs(ours[r] - gt[r]);
