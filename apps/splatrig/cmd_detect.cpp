@@ -281,15 +281,7 @@ int run_detect(const DetectArgs& a) {
 
   const std::string text = out.dump(1) + "\n";
   if (!a.output.empty()) {
-    if (Status s = io::write_file_atomic(a.output,
-                                         [&](std::FILE* f) {
-                                           if (std::fwrite(text.data(), 1, text.size(), f) !=
-                                               text.size())
-                                             return write_error("short write");
-                                           return Status::ok();
-                                         });
-        !s)
-      return report(s);
+    if (Status s = io::write_text_file_atomic(a.output, text); !s) return report(s);
   } else if (!comparison) {
     std::fwrite(text.data(), 1, text.size(), stdout);
   }

@@ -255,11 +255,7 @@ nlohmann::ordered_json contact_json(const rig::ContactBinding& c) {
 }
 
 Status write_text_file(const std::string& path, const std::string& text) {
-  return io::write_file_atomic(path, [&](std::FILE* out) {
-    if (std::fwrite(text.data(), 1, text.size(), out) != text.size())
-      return write_error("short write").with_file(path);
-    return Status::ok();
-  });
+  return io::write_text_file_atomic(path, text);
 }
 
 namespace {

@@ -125,6 +125,21 @@ Status write_file_atomic(const std::string& path, const WriteFn& write) {
   return s;
 }
 
+Status write_bytes_file_atomic(const std::string& path, std::span<const std::byte> bytes,
+                               std::string_view what) {
+  return write_file_atomic(path, [&](std::FILE* out) -> Status {
+    if (std::fwrite(bytes.data(), 1, bytes.size(), out) != bytes.size())
+      return write_error(what.empty() ? std::string("short write")
+                                      : std::string(what) + ": write failed");
+    return {};
+  });
+}
+
+Status write_text_file_atomic(const std::string& path, std::string_view text,
+                              std::string_view what) {
+  return write_bytes_file_atomic(path, std::as_bytes(std::span(text.data(), text.size())), what);
+}
+
 std::string lower_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));

@@ -2,7 +2,6 @@
 // "format"), and INRIA/3DGS cameras.json entries. Every field is checked before use; errors name
 // the JSON field.
 #include <cmath>
-#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -221,11 +220,7 @@ Status write_camera_json(const Camera& camera, const std::string& path) {
       "pixel = (fx*Xc/Zc + cx, fy*Yc/Zc + cy), Xc = R (X - camera_position); pixel (0,0) covers "
       "[0,1)x[0,1)";
   const std::string text = j.dump(2) + "\n";
-  return io::write_file_atomic(path, [&](std::FILE* out) -> Status {
-    if (std::fwrite(text.data(), 1, text.size(), out) != text.size())
-      return write_error("camera JSON: write failed");
-    return {};
-  });
+  return io::write_text_file_atomic(path, text, "camera JSON");
 }
 
 }  // namespace splatrig::render

@@ -295,7 +295,7 @@ Result<Binding> read_binding_bin(const std::string& path) {
 
 Status write_binding_bin(const Binding& binding, const std::string& path) {
   if (Status s = binding.validate(); !s) return usage_error(s.message());
-  return detail::write_rig_file(binding_to_bytes(binding), path, "binding");
+  return io::write_bytes_file_atomic(path, binding_to_bytes(binding), "binding");
 }
 
 Status write_binding_json(const Binding& binding, const std::string& path) {
@@ -311,7 +311,7 @@ Status write_binding_json(const Binding& binding, const std::string& path) {
   nlohmann::ordered_json map = nlohmann::ordered_json::array();
   for (std::uint16_t b : binding.bone) map.push_back(b == kUnbound ? -1 : static_cast<int>(b));
   j["bone_of_gaussian"] = map;
-  return detail::write_text_atomic(path, j.dump() + "\n", "binding JSON");
+  return io::write_text_file_atomic(path, j.dump() + "\n", "binding JSON");
 }
 
 }  // namespace splatrig::rig

@@ -2,7 +2,6 @@
 #include "json_fields.h"
 
 #include <cmath>
-#include <cstdio>
 
 #include "splatrig/io/file_bytes.h"
 #include "splatrig/rig/skeleton.h"
@@ -103,14 +102,6 @@ Status check_format(const Json& object, const char* format, bool required) {
   if (!it->is_string() || it->get<std::string>() != format)
     return field_error("format", std::string("unsupported, expected \"") + format + "\"");
   return {};
-}
-
-Status write_text_atomic(const std::string& path, const std::string& text, const char* what) {
-  return io::write_file_atomic(path, [&](std::FILE* out) -> Status {
-    if (std::fwrite(text.data(), 1, text.size(), out) != text.size())
-      return write_error(std::string(what) + ": write failed");
-    return {};
-  });
 }
 
 }  // namespace splatrig::rig::detail

@@ -38,7 +38,4 @@ Result<int> joint_ref(const Json& value, const std::string& path, int max_joint)
 // Checks the optional (or required) "format" member equals `format`.
 Status check_format(const Json& object, const char* format, bool required);
 
-// Writes text to path all or nothing.
-Status write_text_atomic(const std::string& path, const std::string& text, const char* what);
-
 }  // namespace splatrig::rig::detail

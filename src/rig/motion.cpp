@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "command_json.h"
+#include "splatrig/io/file_bytes.h"
 
 namespace splatrig::rig {
 
@@ -116,7 +117,7 @@ Status write_motion_json(const Motion& motion, const std::string& path) {
   for (const MotionFrame& f : motion.frames)
     for (const RotationCommand& c : f.commands)
       if (Status s = validate_command(c); !s) return s;
-  return detail::write_text_atomic(path, motion_to_json(motion), "motion JSON");
+  return io::write_text_file_atomic(path, motion_to_json(motion), "motion JSON");
 }
 
 const char* interpolation_name(Interpolation mode) {

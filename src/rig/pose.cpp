@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "command_json.h"
+#include "splatrig/io/file_bytes.h"
 
 namespace splatrig::rig {
 
@@ -228,7 +229,7 @@ std::string commands_to_json(std::span<const RotationCommand> commands) {
 Status write_commands_json(std::span<const RotationCommand> commands, const std::string& path) {
   for (const RotationCommand& c : commands)
     if (Status s = validate_command(c); !s) return s;
-  return detail::write_text_atomic(path, commands_to_json(commands), "pose JSON");
+  return io::write_text_file_atomic(path, commands_to_json(commands), "pose JSON");
 }
 
 // ---- poses ----

@@ -7,6 +7,7 @@
 
 #include "json_fields.h"
 #include "splatrig/core/sh.h"
+#include "splatrig/io/file_bytes.h"
 #include "splatrig/io/splat_file.h"
 
 namespace splatrig::rig {
@@ -140,7 +141,7 @@ Status write_rig_dir(const RigData& rig, const std::string& dir) {
     }
     j["attachments"] = std::move(list);
   }
-  return detail::write_text_atomic(join(dir, kRigFile), j.dump(2) + "\n", "rig.json");
+  return io::write_text_file_atomic(join(dir, kRigFile), j.dump(2) + "\n", "rig.json");
 }
 
 Result<RigData> read_rig_dir(const std::string& dir) {

@@ -1,10 +1,8 @@
 #include "rig_file_header.h"
 
-#include <cstdio>
 #include <cstring>
 
 #include "splatrig/core/byte_codec.h"
-#include "splatrig/io/file_bytes.h"
 #include "splatrig/rig/binding.h"
 #include "splatrig/rig/skin_weights.h"
 
@@ -58,15 +56,6 @@ Result<RigFileHeader> parse_rig_file_header(std::span<const std::byte> bytes,
     return fail(kRigFileHeaderBytes + per * h.count,
                 "trailing bytes after " + std::to_string(h.count) + " Gaussians");
   return h;
-}
-
-Status write_rig_file(const std::vector<std::byte>& bytes, const std::string& path,
-                      std::string_view kind) {
-  return io::write_file_atomic(path, [&](std::FILE* out) -> Status {
-    if (std::fwrite(bytes.data(), 1, bytes.size(), out) != bytes.size())
-      return write_error(std::string(kind) + ": write failed");
-    return {};
-  });
 }
 
 }  // namespace splatrig::rig::detail

@@ -1,5 +1,4 @@
-// Private to the rig module: the 32-byte header that binding.bin and weights.bin share, and
-// their all-or-nothing write.
+// Private to the rig module: the 32-byte header that binding.bin and weights.bin share.
 //   magic[8], version u32, bone set u32, Gaussian count u64, bone count u32, reserved u32 (0);
 //   little endian; then `bytes_per_gaussian` bytes per Gaussian, nothing after.
 #pragma once
@@ -9,7 +8,6 @@
 #include <span>
 #include <string>
 #include <string_view>
-#include <vector>
 
 #include "splatrig/core/status.h"
 #include "splatrig/rig/skeleton.h"
@@ -42,9 +40,5 @@ void put_rig_file_header(std::byte* out, const RigFileFormat& format, BoneSet se
 Result<RigFileHeader> parse_rig_file_header(std::span<const std::byte> bytes,
                                             const RigFileFormat& format,
                                             const std::string& source_name);
-
-// Writes bytes to path all or nothing (io::write_file_atomic); kWriteFailed "<kind>: write failed".
-Status write_rig_file(const std::vector<std::byte>& bytes, const std::string& path,
-                      std::string_view kind);
 
 }  // namespace splatrig::rig::detail

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "json_fields.h"
+#include "splatrig/io/file_bytes.h"
 
 namespace splatrig::rig {
 
@@ -529,7 +530,7 @@ std::string skeleton_to_json(const Skeleton& skeleton) {
 
 Status write_skeleton_json(const Skeleton& skeleton, const std::string& path) {
   if (Status s = skeleton.validate(); !s) return usage_error(s.message());
-  return detail::write_text_atomic(path, skeleton_to_json(skeleton), "skeleton JSON");
+  return io::write_text_file_atomic(path, skeleton_to_json(skeleton), "skeleton JSON");
 }
 
 }  // namespace splatrig::rig

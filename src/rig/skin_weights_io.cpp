@@ -176,7 +176,7 @@ Result<SkinWeights> read_weights_bin(const std::string& path) {
 
 Status write_weights_bin(const SkinWeights& weights, const std::string& path) {
   if (Status s = weights.validate(); !s) return usage_error(s.message());
-  return detail::write_rig_file(weights_to_bytes(weights), path, "skin weights");
+  return io::write_bytes_file_atomic(path, weights_to_bytes(weights), "skin weights");
 }
 
 }  // namespace splatrig::rig

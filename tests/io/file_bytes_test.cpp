@@ -57,6 +57,29 @@ TEST(WriteFileAtomic, RenamesOnSuccessAndLeavesNothingOnFailure) {
   EXPECT_NE(d.to_string().find("x.ply: cannot create output"), std::string::npos) << d.to_string();
 }
 
+TEST(WriteTextFileAtomic, WritesTheBytesVerbatimAndReplacesTheOldFile) {
+  TempDir tmp;
+  const std::string path = tmp.file("report.json");
+  auto read_text = [&] {
+    const auto bytes = splatrig::testing::read_bytes(path);
+    return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  };
+  ASSERT_TRUE(write_text_file_atomic(path, "an old, longer text\n", "report"));
+  const std::string text("{\"a\": 1}\r\n\0tail", 15);  // no newline translation, NUL kept
+  ASSERT_TRUE(write_text_file_atomic(path, text, "report"));
+  EXPECT_EQ(read_text(), text);
+  ASSERT_TRUE(write_text_file_atomic(path, ""));
+  EXPECT_EQ(read_text(), "");
+  const std::byte raw[] = {std::byte{0}, std::byte{0xFF}, std::byte{'\n'}};
+  ASSERT_TRUE(write_bytes_file_atomic(path, raw, "binding"));
+  EXPECT_EQ(read_text(), std::string("\0\xFF\n", 3));
+  EXPECT_EQ(tmp.entries(), std::vector<std::string>{"report.json"});
+  // Errors name the file.
+  const Status d = write_text_file_atomic(tmp.file("no/dir/x.json"), "{}", "report");
+  EXPECT_EQ(d.code(), ErrorCode::kWriteFailed);
+  EXPECT_EQ(d.file(), tmp.file("no/dir/x.json"));
+}
+
 TEST(LowerExtension, Basics) {
   EXPECT_EQ(lower_extension("a/b/Avatar.PLY"), ".ply");
   EXPECT_EQ(lower_extension("x.splat"), ".splat");

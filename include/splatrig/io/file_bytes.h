@@ -6,6 +6,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "splatrig/core/status.h"
 
@@ -42,6 +43,14 @@ class FileBytes {
 // temporary is removed and path is untouched. Errors are kWriteFailed and name path.
 using WriteFn = std::function<Status(std::FILE* out)>;
 Status write_file_atomic(const std::string& path, const WriteFn& write);
+
+// Writes bytes (or text, unchanged: no newline translation) to path all or nothing, through
+// write_file_atomic. A short write is kWriteFailed "<what>: write failed", or "short write" when
+// `what` is empty; every error names path.
+Status write_bytes_file_atomic(const std::string& path, std::span<const std::byte> bytes,
+                               std::string_view what = {});
+Status write_text_file_atomic(const std::string& path, std::string_view text,
+                              std::string_view what = {});
 
 // A fresh hidden name in path's directory (".<name>.tmpXXXXXXXX"), for writing before a rename.
 std::string temporary_path_next_to(const std::string& path);
