@@ -6,16 +6,19 @@
 
 #include <nlohmann/json.hpp>
 
-// The rig module's checked JSON access (private to src/, shared by the modules that read JSON).
+#include "splatrig/io/json_fields.h"
+
+// joint_ref: a joint id or name in the rig module's JSON (private to src/rig).
 #include "../rig/json_fields.h"
 
 namespace splatrig::autorig {
 
 namespace {
 
-using rig::detail::field_error;
-using rig::detail::Json;
-namespace fields = rig::detail;
+using io::json_fields::field_error;
+using io::json_fields::Json;
+using rig::detail::joint_ref;
+namespace fields = io::json_fields;
 
 constexpr int kMaxJoint = rig::kMediaPipeJointCount - 1;
 constexpr const char* kSkeletonFormat = "splatrig.skeleton/1";
@@ -41,7 +44,7 @@ Status read_entry(const Json& entry, const std::string& path, std::optional<int>
   if (!entry.is_object()) return field_error(path, "must be an object");
   std::optional<int> id = keyed_id;
   if (const auto it = entry.find("id"); it != entry.end()) {
-    Result<int> r = fields::joint_ref(*it, fields::child_path(path, "id"), kMaxJoint);
+    Result<int> r = joint_ref(*it, fields::child_path(path, "id"), kMaxJoint);
     if (!r) return r.status();
     if (id && *id != *r) return field_error(fields::child_path(path, "id"), "contradicts the key");
     id = *r;
@@ -54,7 +57,7 @@ Status read_entry(const Json& entry, const std::string& path, std::optional<int>
         return field_error(name_path, std::string("must be \"") + rig::joint_name(*id) +
                                           "\" for joint " + std::to_string(*id));
     } else {
-      Result<int> r = fields::joint_ref(*it, name_path, kMaxJoint);
+      Result<int> r = joint_ref(*it, name_path, kMaxJoint);
       if (!r) return r.status();
       id = *r;
     }

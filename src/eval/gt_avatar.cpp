@@ -12,19 +12,17 @@
 #include "splatrig/autorig/evaluation.h"
 #include "splatrig/core/byte_codec.h"
 #include "splatrig/io/file_bytes.h"
+#include "splatrig/io/json_fields.h"
 #include "splatrig/io/splat_file.h"
 #include "splatrig/rig/skinning.h"
-
-// The rig module's checked JSON access (private to src/, shared by the modules that read JSON).
-#include "../rig/json_fields.h"
 
 namespace splatrig::eval {
 
 namespace {
 
-using rig::detail::field_error;
-using rig::detail::Json;
-namespace fields = rig::detail;
+using io::json_fields::field_error;
+using io::json_fields::Json;
+namespace fields = io::json_fields;
 namespace fs = std::filesystem;
 
 Status in_file(Status s, const std::string& path) {
