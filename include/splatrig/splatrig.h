@@ -1,6 +1,7 @@
 // splatrig/splatrig.h — the whole library in one include, modules in pipeline order:
-//   core     the Gaussian cloud, transforms, SH rotation, statuses, parallel loops
-//   io       splat files (.ply, compressed .ply, .splat, .spz, .sog, glTF/GLB), images, video
+//   core     the Gaussian cloud, transforms, SH rotation, statuses, parallel loops, byte order
+//   io       splat files (.ply, compressed .ply, .splat, .spz, .sog, glTF/GLB), images, video,
+//            checked JSON
 //   render   the 3DGS rasterizer and cameras
 //   pose     BlazePose (MediaPipe's models on XNNPACK)
 //   rig      skeleton, alignment, binding, skin weights, posing, skinning, rig directories
@@ -13,6 +14,7 @@
 #pragma once
 
 #include "splatrig/core/bulk_allocator.h"
+#include "splatrig/core/byte_codec.h"
 #include "splatrig/core/gaussian_cloud.h"
 #include "splatrig/core/parallel_for.h"
 #include "splatrig/core/sh.h"
@@ -27,6 +29,7 @@
 #include "splatrig/io/gltf_splats.h"
 #include "splatrig/io/gltf_writer.h"
 #include "splatrig/io/image.h"
+#include "splatrig/io/json_fields.h"
 #include "splatrig/io/inria_ply.h"
 #include "splatrig/io/ply_header.h"
 #include "splatrig/io/sog.h"
