@@ -16,6 +16,7 @@
 #include "splatrig/core/bulk_allocator.h"
 #include "splatrig/core/byte_codec.h"
 #include "splatrig/core/gaussian_cloud.h"
+#include "splatrig/core/landmark_ids.h"
 #include "splatrig/core/parallel_for.h"
 #include "splatrig/core/sh.h"
 #include "splatrig/core/sh_rotation.h"

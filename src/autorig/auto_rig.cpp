@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "splatrig/autorig/orientation.h"
+#include "splatrig/core/landmark_ids.h"
 #include "splatrig/core/transform.h"
 #include "splatrig/render/renderer.h"
 #include "splatrig/rig/alignment.h"
@@ -254,7 +255,8 @@ Result<AutoRigResult> auto_rig(GaussianCloud cloud, const std::string& source_na
       result.timings.center_ms = ms_since(t0);
     }
     // Centre the rig on the pelvis.
-    const Eigen::Vector3d pelvis = 0.5 * (joints_world[23] + joints_world[24]);
+    const Eigen::Vector3d pelvis =
+        0.5 * (joints_world[landmark::kLeftHip] + joints_world[landmark::kRightHip]);
     origin += (pelvis - origin) - (pelvis - origin).dot(result.up_world) * result.up_world;
   }
 

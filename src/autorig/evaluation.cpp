@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "splatrig/core/landmark_ids.h"
 #include "splatrig/io/json_fields.h"
 
 // joint_ref: a joint id or name in the rig module's JSON (private to src/rig).
@@ -164,10 +165,11 @@ Result<GroundTruthJoints> read_ground_truth_joints(const std::string& path) {
 }
 
 JointGroup joint_group(int joint) {
-  if (joint >= 11 && joint <= 16) return JointGroup::kCore;
-  if (joint >= 23 && joint <= 26) return JointGroup::kCore;
-  if (joint >= 17 && joint <= 22) return JointGroup::kHands;
-  if (joint >= 27 && joint <= 32) return JointGroup::kExtremities;
+  namespace lm = landmark;
+  if (joint >= lm::kLeftShoulder && joint <= lm::kRightWrist) return JointGroup::kCore;
+  if (joint >= lm::kLeftHip && joint <= lm::kRightKnee) return JointGroup::kCore;
+  if (joint >= lm::kLeftPinky && joint <= lm::kRightThumb) return JointGroup::kHands;
+  if (joint >= lm::kLeftAnkle && joint <= lm::kRightFootIndex) return JointGroup::kExtremities;
   return JointGroup::kFace;
 }
 

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "splatrig/core/landmark_ids.h"
+
 namespace splatrig::autorig {
 
 namespace {
@@ -28,8 +30,9 @@ UprightVotes upright_votes(std::span<const RenderedView> views, const Eigen::Vec
     // The image direction of up (near-orthographic: the camera's x, y of it).
     const Eigen::Vector3d up_cam = v.camera.rotation_cam_world * up_world;
     const Eigen::Vector2d up_img(up_cam.x(), up_cam.y());
-    const Eigen::Vector2d torso = 0.5 * (landmark_px(v, 11) + landmark_px(v, 12)) -
-                                  0.5 * (landmark_px(v, 23) + landmark_px(v, 24));
+    const Eigen::Vector2d torso =
+        0.5 * (landmark_px(v, landmark::kLeftShoulder) + landmark_px(v, landmark::kRightShoulder)) -
+        0.5 * (landmark_px(v, landmark::kLeftHip) + landmark_px(v, landmark::kRightHip));
     if (torso.dot(up_img) > 0) {
       ++votes.upright;
       votes.score += v.pose.detection_score;
@@ -47,8 +50,9 @@ std::optional<Eigen::Vector3d> facing_from_views(std::span<const RenderedView> v
   std::vector<double> weights;
   for (const RenderedView& v : views) {
     if (!v.pose.detected) continue;
-    const Eigen::Vector3d left = world_landmark(v, 11) - world_landmark(v, 12) +
-                                 world_landmark(v, 23) - world_landmark(v, 24);
+    const Eigen::Vector3d left =
+        world_landmark(v, landmark::kLeftShoulder) - world_landmark(v, landmark::kRightShoulder) +
+        world_landmark(v, landmark::kLeftHip) - world_landmark(v, landmark::kRightHip);
     Eigen::Vector3d facing = left.cross(up);
     facing -= facing.dot(up) * up;
     if (facing.norm() < 1e-6) continue;

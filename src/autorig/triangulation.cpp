@@ -6,6 +6,8 @@
 #include <numbers>
 #include <string>
 
+#include "splatrig/core/landmark_ids.h"
+
 namespace splatrig::autorig {
 
 namespace {
@@ -55,10 +57,6 @@ constexpr std::array<LimbAxis, 12> kLimbAxes = {{{11, 11, 13}, {12, 12, 14}, {13
                                                 {15, 13, 15}, {16, 14, 16}, {23, 23, 25}, {24, 24, 26},
                                                 {25, 23, 27}, {26, 24, 28}, {27, 25, 27}, {28, 26, 28}}};
 
-constexpr std::array<int, 33> kMirror = {0,  4,  5,  6,  1,  2,  3,  8,  7,  10, 9,
-                                         12, 11, 14, 13, 16, 15, 18, 17, 20, 19, 22,
-                                         21, 24, 23, 26, 25, 28, 27, 30, 29, 32, 31};
-
 // Signed lateral evidence of a view: how far the labelled left shoulder and hip project on the
 // side that left_world projects to, in units of the torso's image height. Positive: as
 // expected; negative: swapped; near 0: seen from the side.
@@ -70,10 +68,12 @@ double lateral_evidence(const RenderedView& v, const Eigen::Vector3d& left_world
   const double fore = u.norm();
   if (fore < 1e-6) return 0;
   u /= fore;
-  const Eigen::Vector2d sh = landmark_px(v, 11) - landmark_px(v, 12);
-  const Eigen::Vector2d hp = landmark_px(v, 23) - landmark_px(v, 24);
+  namespace lm = landmark;
+  const Eigen::Vector2d sh = landmark_px(v, lm::kLeftShoulder) - landmark_px(v, lm::kRightShoulder);
+  const Eigen::Vector2d hp = landmark_px(v, lm::kLeftHip) - landmark_px(v, lm::kRightHip);
   const Eigen::Vector2d torso =
-      0.5 * (landmark_px(v, 11) + landmark_px(v, 12) - landmark_px(v, 23) - landmark_px(v, 24));
+      0.5 * (landmark_px(v, lm::kLeftShoulder) + landmark_px(v, lm::kRightShoulder) -
+             landmark_px(v, lm::kLeftHip) - landmark_px(v, lm::kRightHip));
   const double h = std::max(1.0, torso.norm());
   return (sh.dot(u) + hp.dot(u)) / h * fore;
 }
@@ -83,7 +83,7 @@ std::vector<Observation> gather(std::span<const RenderedView> views, const std::
   std::vector<Observation> obs, all;
   for (std::size_t v = 0; v < views.size(); ++v) {
     if (!views[v].pose.detected) continue;
-    const int l = swapped[v] ? kMirror[static_cast<std::size_t>(landmark)] : landmark;
+    const int l = swapped[v] ? landmark::mirrored(landmark) : landmark;
     const float vis = views[v].pose.landmarks[static_cast<std::size_t>(l)].visibility;
     Observation o{&views[v].camera, landmark_px(views[v], l), std::max(0.05, double{vis}),
                   static_cast<int>(v)};
@@ -96,9 +96,9 @@ std::vector<Observation> gather(std::span<const RenderedView> views, const std::
 double body_reprojection(const RenderedView& v, bool swap,
                          const std::array<TriangulatedPoint, 33>& joints) {
   double sum = 0;
-  for (int j = 11; j < 33; ++j) {
+  for (int j = landmark::kLeftShoulder; j < landmark::kCount; ++j) {  // the body below the face
     if (!joints[static_cast<std::size_t>(j)].ok) continue;
-    const int l = swap ? kMirror[static_cast<std::size_t>(j)] : j;
+    const int l = swap ? landmark::mirrored(j) : j;
     Observation o{&v.camera, landmark_px(v, l), 1, 0};
     sum += std::min(200.0, reprojection_px(o, joints[static_cast<std::size_t>(j)].position_world));
   }
@@ -190,7 +190,7 @@ TriangulatedPoint drop_outliers(std::span<const Observation> observations, std::
 }  // namespace
 
 int mirror_landmark(int landmark) {
-  return landmark >= 0 && landmark < 33 ? kMirror[static_cast<std::size_t>(landmark)] : landmark;
+  return landmark >= 0 && landmark < landmark::kCount ? landmark::mirrored(landmark) : landmark;
 }
 
 TriangulatedPoint triangulate_point(std::span<const Observation> observations,
@@ -240,7 +240,7 @@ Result<SkeletonTriangulation> triangulate_skeleton(std::span<const RenderedView>
   for (std::size_t v = 0; v < views.size(); ++v) n_decided += decided[v] ? 1 : 0;
   if (n_decided >= 2) {
     std::array<TriangulatedPoint, 33> first{};
-    for (int j = 11; j < 33; ++j) {
+    for (int j = landmark::kLeftShoulder; j < landmark::kCount; ++j) {
       std::vector<Observation> obs;
       for (const Observation& o : gather(views, out.swapped, j, options.min_visibility))
         if (decided[static_cast<std::size_t>(o.view)]) obs.push_back(o);
@@ -256,7 +256,7 @@ Result<SkeletonTriangulation> triangulate_skeleton(std::span<const RenderedView>
   for (int j = 0; j < 33; ++j) {
     const std::vector<Observation> obs = gather(views, out.swapped, j, options.min_visibility);
     out.joints[static_cast<std::size_t>(j)] = triangulate_point(obs, options);
-    if (j >= 11 && !out.joints[static_cast<std::size_t>(j)].ok)
+    if (j >= landmark::kLeftShoulder && !out.joints[static_cast<std::size_t>(j)].ok)
       return format_error(std::string("joint ") + std::to_string(j) +
                           " could not be triangulated (its rays are parallel or too few)");
   }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "splatrig/core/landmark_ids.h"
 #include "split_mix_rng.h"
 
 namespace splatrig {
@@ -392,27 +393,28 @@ Status SyntheticHumanOptions::validate() const {
 std::array<Vector3f, kSyntheticJointCount> synthetic_human_joints(SyntheticPose pose) {
   const Layout l = make_layout(pose);
   std::array<Vector3f, kSyntheticJointCount> j;
-  j[0] = on_face(l, 0, 1.585f, 0.02f);  // nose tip
+  namespace lm = landmark;
+  j[lm::kNose] = on_face(l, 0, 1.585f, 0.02f);  // nose tip
   for (int k = 0; k < 2; ++k) {
     const float side = k == 0 ? 1.0f : -1.0f;
-    const int eye = 1 + 3 * k;  // inner, centre, outer: 1-3 left, 4-6 right
+    const int eye = lm::kLeftEyeInner + 3 * k;  // inner, centre, outer: 1-3 left, 4-6 right
     j[eye + 0] = on_face(l, side * 0.019f, kEyeY, 0.002f);
     j[eye + 1] = on_face(l, side * kEyeX, kEyeY, 0.006f);
     j[eye + 2] = on_face(l, side * 0.045f, kEyeY, 0.002f);
-    j[7 + k] = {side * 0.085f, 1.59f, -0.005f};              // ears
-    j[9 + k] = on_face(l, side * kMouthX, kMouthY, 0.003f);  // mouth corners
+    j[lm::kLeftEar + k] = {side * 0.085f, 1.59f, -0.005f};                // ears
+    j[lm::kMouthLeft + k] = on_face(l, side * kMouthX, kMouthY, 0.003f);  // mouth corners
     const Vector3f d = l.arm_dir[k], w = l.hand_width;
-    j[11 + k] = l.shoulder[k];
-    j[13 + k] = l.elbow[k];
-    j[15 + k] = l.wrist[k];
-    j[17 + k] = l.wrist[k] + 0.09f * d - 0.026f * w;  // pinky knuckle
-    j[19 + k] = l.wrist[k] + 0.09f * d + 0.028f * w;  // index knuckle
-    j[21 + k] = l.wrist[k] + 0.07f * d + 0.062f * w;  // thumb tip
-    j[23 + k] = l.hip[k];
-    j[25 + k] = l.knee[k];
-    j[27 + k] = l.ankle[k];
-    j[29 + k] = {side * 0.095f, 0.035f, -0.07f};  // heel
-    j[31 + k] = {side * 0.105f, 0.025f, 0.165f};  // toe tip
+    j[lm::kLeftShoulder + k] = l.shoulder[k];
+    j[lm::kLeftElbow + k] = l.elbow[k];
+    j[lm::kLeftWrist + k] = l.wrist[k];
+    j[lm::kLeftPinky + k] = l.wrist[k] + 0.09f * d - 0.026f * w;  // pinky knuckle
+    j[lm::kLeftIndex + k] = l.wrist[k] + 0.09f * d + 0.028f * w;  // index knuckle
+    j[lm::kLeftThumb + k] = l.wrist[k] + 0.07f * d + 0.062f * w;  // thumb tip
+    j[lm::kLeftHip + k] = l.hip[k];
+    j[lm::kLeftKnee + k] = l.knee[k];
+    j[lm::kLeftAnkle + k] = l.ankle[k];
+    j[lm::kLeftHeel + k] = {side * 0.095f, 0.035f, -0.07f};       // heel
+    j[lm::kLeftFootIndex + k] = {side * 0.105f, 0.025f, 0.165f};  // toe tip
   }
   return j;
 }

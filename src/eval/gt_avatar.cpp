@@ -11,6 +11,7 @@
 
 #include "splatrig/autorig/evaluation.h"
 #include "splatrig/core/byte_codec.h"
+#include "splatrig/core/landmark_ids.h"
 #include "splatrig/io/file_bytes.h"
 #include "splatrig/io/json_fields.h"
 #include "splatrig/io/splat_file.h"
@@ -92,7 +93,10 @@ Result<rig::Skeleton> read_skeleton(const std::string& gt_path,
   Result<autorig::GroundTruthJoints> gt = autorig::read_ground_truth_joints(gt_path);
   if (!gt) return gt.status();
   rig::Skeleton s = rig::Skeleton::with_mediapipe_connections();
-  for (int j : {11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28})
+  for (int j : {landmark::kLeftShoulder, landmark::kRightShoulder, landmark::kLeftElbow,
+                landmark::kRightElbow, landmark::kLeftWrist, landmark::kRightWrist,
+                landmark::kLeftHip, landmark::kRightHip, landmark::kLeftKnee, landmark::kRightKnee,
+                landmark::kLeftAnkle, landmark::kRightAnkle})
     if (!gt->position[j])
       return format_error(
           gt_path + ": joint " + std::to_string(j) + " (" + rig::joint_name(j) +
@@ -100,16 +104,20 @@ Result<rig::Skeleton> read_skeleton(const std::string& gt_path,
   for (int j = 0; j < rig::kMediaPipeJointCount; ++j)
     if (gt->position[j]) s.position[j] = *gt->position[j];
   for (int side = 0; side < 2; ++side) {
-    const Eigen::Vector3d e = s.position[13 + side], w = s.position[15 + side];
-    for (int f : {17, 19, 21})
+    const Eigen::Vector3d e = s.position[landmark::kLeftElbow + side],
+                          w = s.position[landmark::kLeftWrist + side];
+    for (int f : {landmark::kLeftPinky, landmark::kLeftIndex, landmark::kLeftThumb})
       if (!gt->position[f + side]) s.position[f + side] = w + 0.08 * (w - e).normalized();
-    const Eigen::Vector3d k = s.position[25 + side], a = s.position[27 + side];
-    if (!gt->position[29 + side]) s.position[29 + side] = a + Eigen::Vector3d(0, -0.03, -0.05);
-    if (!gt->position[31 + side])
-      s.position[31 + side] = a + 0.03 * (a - k).normalized() + Eigen::Vector3d(0, 0, 0.15);
+    const Eigen::Vector3d k = s.position[landmark::kLeftKnee + side],
+                          a = s.position[landmark::kLeftAnkle + side];
+    const int heel = landmark::kLeftHeel + side, toe = landmark::kLeftFootIndex + side;
+    if (!gt->position[heel]) s.position[heel] = a + Eigen::Vector3d(0, -0.03, -0.05);
+    if (!gt->position[toe])
+      s.position[toe] = a + 0.03 * (a - k).normalized() + Eigen::Vector3d(0, 0, 0.15);
   }
-  if (!gt->position[0]) {
-    Eigen::Vector3d top = 0.5 * (s.position[11] + s.position[12]);
+  if (!gt->position[landmark::kNose]) {
+    Eigen::Vector3d top =
+        0.5 * (s.position[landmark::kLeftShoulder] + s.position[landmark::kRightShoulder]);
     for (const ModelJoint& m : model)
       if (names_head(m.name) && m.rest_position.y() > top.y()) top = m.rest_position;
     // A schematic face around a nose 12 cm above that: eyes 3 cm up and 3 cm to each side
@@ -126,7 +134,7 @@ Result<rig::Skeleton> read_skeleton(const std::string& gt_path,
                                                     Eigen::Vector3d(-0.07, 0.01, -0.02),
                                                     Eigen::Vector3d(0.02, -0.03, 0),
                                                     Eigen::Vector3d(-0.02, -0.03, 0)};
-    for (int f = 0; f <= 10; ++f)
+    for (int f = landmark::kNose; f <= landmark::kMouthRight; ++f)
       if (!gt->position[f]) s.position[f] = nose + offset[static_cast<std::size_t>(f)];
   }
   return s;
@@ -280,14 +288,16 @@ Status map_joints(const std::array<std::string, rig::kMediaPipeJointCount>& carr
                           ".carried_by names unknown joint \"" + name + "\"");
     a.model_joint_of[static_cast<std::size_t>(j)] = it->second;
   }
-  for (int j : {11, 12, 23, 24})
+  for (int j :
+       {landmark::kLeftShoulder, landmark::kRightShoulder, landmark::kLeftHip, landmark::kRightHip})
     if (a.model_joint_of[static_cast<std::size_t>(j)] < 0)
       return format_error(pose_path + ": no carried_by for joint " + std::to_string(j) + " (" +
                           rig::joint_name(j) + ")");
-  a.model_joint_of[rig::kPelvis] =
-      lowest_common_ancestor(a.model_joints, a.model_joint_of[23], a.model_joint_of[24]);
+  a.model_joint_of[rig::kPelvis] = lowest_common_ancestor(
+      a.model_joints, a.model_joint_of[landmark::kLeftHip], a.model_joint_of[landmark::kRightHip]);
   const int branch =
-      lowest_common_ancestor(a.model_joints, a.model_joint_of[11], a.model_joint_of[12]);
+      lowest_common_ancestor(a.model_joints, a.model_joint_of[landmark::kLeftShoulder],
+                             a.model_joint_of[landmark::kRightShoulder]);
   a.model_joint_of[rig::kUpperChest] = branch;
   if (a.model_joint_of[rig::kPelvis] < 0 || branch < 0)
     return format_error(a.folder + "/gt.json: the hips' or shoulders' joints share no ancestor");
@@ -312,7 +322,8 @@ Status map_joints(const std::array<std::string, rig::kMediaPipeJointCount>& carr
   }
   // The clavicles: the branch's child on the way to the upper arm, when it is not the arm itself.
   for (int side = 0; side < 2; ++side) {
-    const std::vector<int> arm = path_down(branch, a.model_joint_of[11 + side]);
+    const std::vector<int> arm =
+        path_down(branch, a.model_joint_of[landmark::kLeftShoulder + side]);
     if (arm.size() >= 2)
       a.model_joint_of[static_cast<std::size_t>(rig::kLeftClavicle + side)] = arm.front();
   }
@@ -367,19 +378,19 @@ Status map_joints(const std::array<std::string, rig::kMediaPipeJointCount>& carr
                                    rig::kRightClavicle,
                                    rig::kNeck,
                                    rig::kHeadJoint,
-                                   11,
-                                   12,
-                                   13,
-                                   14,
-                                   15,
-                                   16,
-                                   23,
-                                   24,
-                                   25,
-                                   26,
-                                   27,
-                                   28,
-                                   0};
+                                   landmark::kLeftShoulder,
+                                   landmark::kRightShoulder,
+                                   landmark::kLeftElbow,
+                                   landmark::kRightElbow,
+                                   landmark::kLeftWrist,
+                                   landmark::kRightWrist,
+                                   landmark::kLeftHip,
+                                   landmark::kRightHip,
+                                   landmark::kLeftKnee,
+                                   landmark::kRightKnee,
+                                   landmark::kLeftAnkle,
+                                   landmark::kRightAnkle,
+                                   landmark::kNose};
   a.rig_joint_of_model.assign(a.model_joints.size(), rig::kPelvis);
   for (std::size_t m = 0; m < a.model_joints.size(); ++m) {
     for (int q = static_cast<int>(m); q >= 0;

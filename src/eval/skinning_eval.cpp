@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "splatrig/core/landmark_ids.h"
 #include "splatrig/render/camera.h"
 #include "splatrig/render/renderer.h"
 #include "splatrig/rig/binding.h"
@@ -160,7 +161,8 @@ std::vector<std::uint8_t> contact_gaussians(const GtAvatar& avatar, double conta
   for (std::size_t i = 0; i < n; ++i) {
     const int j = rig::attachment_joint(region[i]);
     const Eigen::Vector3d p(c.pos[3 * i], c.pos[3 * i + 1], c.pos[3 * i + 2]);
-    for (const int a : {11, 12, 23, 24}) {
+    for (const int a : {landmark::kLeftShoulder, landmark::kRightShoulder, landmark::kLeftHip,
+                        landmark::kRightHip}) {
       if (j >= 0 && j != a) continue;  // a limb: only its own junction; the torso: any
       if ((p - rest[static_cast<std::size_t>(a)]).norm() <= junction_m) at_junction[i] |= 1;
     }

@@ -9,6 +9,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "splatrig/core/landmark_ids.h"
 #include "splatrig/io/file_bytes.h"
 #include "splatrig/motion/bvh.h"
 #include "splatrig/rig/skeleton.h"
@@ -42,32 +43,40 @@ struct Candidates {
 // Order matters where one skeleton's name means another joint in another skeleton: in CMU and
 // Mixamo "LeftShoulder" is the clavicle and "LeftArm" the shoulder joint, in the CMU variant
 // (LeftCollar, LeftShoulder, LeftElbow) "LeftShoulder" is the shoulder; so LeftArm is tried first.
-// Likewise a wrist beats a hand and an ankle beats a foot. Index 19: CMU's LeftFingerBase has a
-// zero OFFSET (it sits on the wrist), so its child LFingers, at the knuckles, is tried first.
+// Likewise a wrist beats a hand and an ankle beats a foot. The index knuckles: CMU's LeftFingerBase
+// has a zero OFFSET (it sits on the wrist), so its child LFingers, at the knuckles, is tried first.
 const Candidates kTable[] = {
-    {0, {"head"}},
-    {2, {"lefteye", "eyel", "leye"}},
-    {5, {"righteye", "eyer", "reye"}},
-    {11, {"leftarm", "leftupperarm", "leftshoulder", "upperarm01l", "lshoulder"}},
-    {12, {"rightarm", "rightupperarm", "rightshoulder", "upperarm01r", "rshoulder"}},
-    {13, {"leftforearm", "leftelbow", "leftlowerarm", "lowerarm01l", "lelbow"}},
-    {14, {"rightforearm", "rightelbow", "rightlowerarm", "lowerarm01r", "relbow"}},
-    {15, {"leftwrist", "lefthand", "wristl", "lwrist"}},
-    {16, {"rightwrist", "righthand", "wristr", "rwrist"}},
-    {17, {"lefthandpinky1", "finger51l"}},
-    {18, {"righthandpinky1", "finger51r"}},
-    {19, {"lefthandindex1", "lfingers", "leftfingerbase", "finger21l"}},
-    {20, {"righthandindex1", "rfingers", "rightfingerbase", "finger21r"}},
-    {21, {"lefthandthumb2", "finger12l"}},
-    {22, {"righthandthumb2", "finger12r"}},
-    {23, {"leftupleg", "leftupperleg", "leftthigh", "lefthip", "upperleg01l", "lhip"}},
-    {24, {"rightupleg", "rightupperleg", "rightthigh", "righthip", "upperleg01r", "rhip"}},
-    {25, {"leftleg", "leftknee", "leftlowerleg", "leftshin", "lowerleg01l", "lknee"}},
-    {26, {"rightleg", "rightknee", "rightlowerleg", "rightshin", "lowerleg01r", "rknee"}},
-    {27, {"leftankle", "leftfoot", "footl", "lankle"}},
-    {28, {"rightankle", "rightfoot", "footr", "rankle"}},
-    {31, {"lefttoebase", "lefttoe", "lefttoes", "toe11l", "lfoot", "ltoe"}},
-    {32, {"righttoebase", "righttoe", "righttoes", "toe11r", "rfoot", "rtoe"}},
+    {landmark::kNose, {"head"}},
+    {landmark::kLeftEye, {"lefteye", "eyel", "leye"}},
+    {landmark::kRightEye, {"righteye", "eyer", "reye"}},
+    {landmark::kLeftShoulder,
+     {"leftarm", "leftupperarm", "leftshoulder", "upperarm01l", "lshoulder"}},
+    {landmark::kRightShoulder,
+     {"rightarm", "rightupperarm", "rightshoulder", "upperarm01r", "rshoulder"}},
+    {landmark::kLeftElbow, {"leftforearm", "leftelbow", "leftlowerarm", "lowerarm01l", "lelbow"}},
+    {landmark::kRightElbow,
+     {"rightforearm", "rightelbow", "rightlowerarm", "lowerarm01r", "relbow"}},
+    {landmark::kLeftWrist, {"leftwrist", "lefthand", "wristl", "lwrist"}},
+    {landmark::kRightWrist, {"rightwrist", "righthand", "wristr", "rwrist"}},
+    {landmark::kLeftPinky, {"lefthandpinky1", "finger51l"}},
+    {landmark::kRightPinky, {"righthandpinky1", "finger51r"}},
+    {landmark::kLeftIndex, {"lefthandindex1", "lfingers", "leftfingerbase", "finger21l"}},
+    {landmark::kRightIndex, {"righthandindex1", "rfingers", "rightfingerbase", "finger21r"}},
+    {landmark::kLeftThumb, {"lefthandthumb2", "finger12l"}},
+    {landmark::kRightThumb, {"righthandthumb2", "finger12r"}},
+    {landmark::kLeftHip,
+     {"leftupleg", "leftupperleg", "leftthigh", "lefthip", "upperleg01l", "lhip"}},
+    {landmark::kRightHip,
+     {"rightupleg", "rightupperleg", "rightthigh", "righthip", "upperleg01r", "rhip"}},
+    {landmark::kLeftKnee,
+     {"leftleg", "leftknee", "leftlowerleg", "leftshin", "lowerleg01l", "lknee"}},
+    {landmark::kRightKnee,
+     {"rightleg", "rightknee", "rightlowerleg", "rightshin", "lowerleg01r", "rknee"}},
+    {landmark::kLeftAnkle, {"leftankle", "leftfoot", "footl", "lankle"}},
+    {landmark::kRightAnkle, {"rightankle", "rightfoot", "footr", "rankle"}},
+    {landmark::kLeftFootIndex, {"lefttoebase", "lefttoe", "lefttoes", "toe11l", "lfoot", "ltoe"}},
+    {landmark::kRightFootIndex,
+     {"righttoebase", "righttoe", "righttoes", "toe11r", "rfoot", "rtoe"}},
 };
 
 // A skeleton convention's spine chain (normalised names, "" for none), told by a name only it
@@ -97,7 +106,10 @@ bool mappable_rig_joint(int id) {
          id == rig::kHeadJoint;
 }
 
-constexpr int kCoreJoints[] = {11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28};
+constexpr int kCoreJoints[] = {
+    landmark::kLeftShoulder, landmark::kRightShoulder, landmark::kLeftElbow, landmark::kRightElbow,
+    landmark::kLeftWrist,    landmark::kRightWrist,    landmark::kLeftHip,   landmark::kRightHip,
+    landmark::kLeftKnee,     landmark::kRightKnee,     landmark::kLeftAnkle, landmark::kRightAnkle};
 
 // A skeleton's joint names and which of them may stand for a landmark (not a BVH End Site).
 struct NamedJoints {

@@ -7,6 +7,8 @@
 #include <numbers>
 #include <string>
 
+#include "splatrig/core/landmark_ids.h"
+
 namespace splatrig::motion {
 
 namespace {
@@ -21,6 +23,7 @@ using rig::kPelvis;
 using rig::kRigJointCount;
 using rig::kSpine;
 using rig::kUpperChest;
+namespace lm = landmark;
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
@@ -35,7 +38,8 @@ RigObserved rig_observed(const ObservedJoints& observed) {
   RigObserved o;
   for (int j = 0; j < rig::kMediaPipeJointCount; ++j) o[j] = observed[j];
   for (int j : {kSpine, kChest, kUpperChest, kNeck, kHeadJoint}) o[j] = observed[j];
-  if (observed[23] && observed[24]) o[kPelvis] = 0.5 * *observed[23] + 0.5 * *observed[24];
+  if (observed[lm::kLeftHip] && observed[lm::kRightHip])
+    o[kPelvis] = 0.5 * *observed[lm::kLeftHip] + 0.5 * *observed[lm::kRightHip];
   return o;
 }
 
@@ -43,12 +47,14 @@ RigObserved rig_observed(const ObservedJoints& observed) {
 // 1/4 of the nose, as the rig places it by default).
 std::optional<Vector3d> neck_point(const RigObserved& o) {
   if (o[kNeck]) return o[kNeck];
-  if (o[11] && o[12]) return 0.5 * (*o[11] + *o[12]);
+  if (o[lm::kLeftShoulder] && o[lm::kRightShoulder])
+    return 0.5 * (*o[lm::kLeftShoulder] + *o[lm::kRightShoulder]);
   return std::nullopt;
 }
 std::optional<Vector3d> head_point(const RigObserved& o) {
   if (o[kHeadJoint]) return o[kHeadJoint];
-  if (o[0] && o[7] && o[8]) return 0.375 * (*o[7] + *o[8]) + 0.25 * *o[0];
+  if (o[lm::kNose] && o[lm::kLeftEar] && o[lm::kRightEar])
+    return 0.375 * (*o[lm::kLeftEar] + *o[lm::kRightEar]) + 0.25 * *o[lm::kNose];
   return std::nullopt;
 }
 
@@ -71,10 +77,12 @@ struct Vectors {
     return checked({rest[b] - rest[a], *seen[b] - *seen[a]});
   }
   // The shoulders' midpoint at rest and as observed (nullopt unless both shoulders are seen).
-  Vector3d shoulders_rest() const { return 0.5 * (rest[11] + rest[12]); }
+  Vector3d shoulders_rest() const {
+    return 0.5 * (rest[lm::kLeftShoulder] + rest[lm::kRightShoulder]);
+  }
   std::optional<Vector3d> shoulders_seen() const {
-    if (!seen[11] || !seen[12]) return std::nullopt;
-    return 0.5 * (*seen[11] + *seen[12]);
+    if (!seen[lm::kLeftShoulder] || !seen[lm::kRightShoulder]) return std::nullopt;
+    return 0.5 * (*seen[lm::kLeftShoulder] + *seen[lm::kRightShoulder]);
   }
   // The trunk's chord, pelvis -> shoulders' midpoint.
   std::optional<VectorPair> chord() const {
@@ -163,8 +171,10 @@ struct Limb {
   int end;         // wrist / ankle
   double forward;  // +1: the hinge flexes towards +z (elbow), -1: towards -z (knee)
 };
-constexpr std::array<Limb, 4> kLimbs = {
-    {{11, 13, 15, +1}, {12, 14, 16, +1}, {23, 25, 27, -1}, {24, 26, 28, -1}}};
+constexpr std::array<Limb, 4> kLimbs = {{{lm::kLeftShoulder, lm::kLeftElbow, lm::kLeftWrist, +1},
+                                         {lm::kRightShoulder, lm::kRightElbow, lm::kRightWrist, +1},
+                                         {lm::kLeftHip, lm::kLeftKnee, lm::kLeftAnkle, -1},
+                                         {lm::kRightHip, lm::kRightKnee, lm::kRightAnkle, -1}}};
 
 // The rest limb's bend direction (unit, perpendicular to the upper segment): its own bend when
 // it is bent by at least min_sin, else the anatomical flexion direction.
@@ -187,13 +197,13 @@ class FrameSolver {
     solve_torso();
     for (const Limb& limb : kLimbs) solve_limb(limb);
     if (o_.limb_roll) {
-      solve_hand(15);
-      solve_hand(16);
-      solve_foot(27);
-      solve_foot(28);
+      solve_hand(lm::kLeftWrist);
+      solve_hand(lm::kRightWrist);
+      solve_foot(lm::kLeftAnkle);
+      solve_foot(lm::kRightAnkle);
     } else {
-      for (int j : {15, 16}) solve_single(j, hand_primary(j));
-      for (int j : {27, 28}) solve_single(j, foot_primary(j));
+      for (int j : {lm::kLeftWrist, lm::kRightWrist}) solve_single(j, hand_primary(j));
+      for (int j : {lm::kLeftAnkle, lm::kRightAnkle}) solve_single(j, foot_primary(j));
     }
     const rig::JointTree& tree = rig::joint_tree();
     rig::Pose pose;
@@ -229,7 +239,7 @@ class FrameSolver {
   void solve_torso() {
     if (!o_.torso) return;
     // Pelvis: the hip line and the trunk's chord, or the first observed spine joint of a clip.
-    const std::optional<VectorPair> hips = v_.between(24, 23);
+    const std::optional<VectorPair> hips = v_.between(lm::kRightHip, lm::kLeftHip);
     const std::optional<VectorPair> chord = v_.chord();
     int first_spine = -1;  // the lowest observed joint of spine, chest, upper chest
     for (int j : {kSpine, kChest, kUpperChest})
@@ -249,7 +259,7 @@ class FrameSolver {
     }
     // Upper chest: the shoulder line and a clip's upper chest -> neck fitted together, else the
     // shoulder line exactly, rolled by the chord.
-    const std::optional<VectorPair> shoulders = v_.between(12, 11);
+    const std::optional<VectorPair> shoulders = v_.between(lm::kRightShoulder, lm::kLeftShoulder);
     const std::optional<VectorPair> to_neck =
         o_.spine ? v_.between(kUpperChest, kNeck) : std::nullopt;
     if (shoulders && to_neck)
@@ -282,11 +292,12 @@ class FrameSolver {
       }
     }
     // Head: ear line, rolled by the ears -> nose direction.
-    std::optional<VectorPair> ears = v_.between(8, 7);
+    std::optional<VectorPair> ears = v_.between(lm::kRightEar, lm::kLeftEar);
     std::optional<VectorPair> face;
-    if (v_.seen[0] && v_.seen[7] && v_.seen[8])
-      face = v_.checked({v_.rest[0] - 0.5 * (v_.rest[7] + v_.rest[8]),
-                         *v_.seen[0] - 0.5 * (*v_.seen[7] + *v_.seen[8])});
+    if (v_.seen[lm::kNose] && v_.seen[lm::kLeftEar] && v_.seen[lm::kRightEar])
+      face = v_.checked(
+          {v_.rest[lm::kNose] - 0.5 * (v_.rest[lm::kLeftEar] + v_.rest[lm::kRightEar]),
+           *v_.seen[lm::kNose] - 0.5 * (*v_.seen[lm::kLeftEar] + *v_.seen[lm::kRightEar])});
     // Neck: with a spine, half way from the upper chest to the head (then pointed at the head,
     // below); without, the shoulder line rolled by the nose (the neck -> nose bone of the tree
     // set points as observed).
@@ -449,8 +460,14 @@ class FrameSolver {
     set(limb.mid, shortest_arc_after(parent, *lower));
   }
 
+  // A hand's knuckles, a foot's heel and toe (side 0 left, 1 right).
+  static int pinky_of(int wrist) { return lm::kLeftPinky + (wrist - lm::kLeftWrist); }
+  static int index_of(int wrist) { return lm::kLeftIndex + (wrist - lm::kLeftWrist); }
+  static int heel_of(int ankle) { return lm::kLeftHeel + (ankle - lm::kLeftAnkle); }
+  static int toe_of(int ankle) { return lm::kLeftFootIndex + (ankle - lm::kLeftAnkle); }
+
   std::optional<VectorPair> hand_primary(int wrist) const {
-    const int pinky = wrist + 2, index = wrist + 4;
+    const int pinky = pinky_of(wrist), index = index_of(wrist);
     if (v_.seen[wrist] && v_.seen[pinky] && v_.seen[index])
       return v_.checked({0.5 * (v_.rest[pinky] + v_.rest[index]) - v_.rest[wrist],
                          0.5 * (*v_.seen[pinky] + *v_.seen[index]) - *v_.seen[wrist]});
@@ -458,18 +475,18 @@ class FrameSolver {
     return v_.between(wrist, pinky);
   }
   void solve_hand(int wrist) {
-    const int pinky = wrist + 2, index = wrist + 4;
+    const int pinky = pinky_of(wrist), index = index_of(wrist);
     two_vector_or_arc(wrist, hand_primary(wrist), v_.between(pinky, index));
   }
 
   std::optional<VectorPair> foot_primary(int ankle) const {
-    if (std::optional<VectorPair> toe = v_.between(ankle, ankle + 4)) return toe;
-    return v_.between(ankle, ankle + 2);  // heel only
+    if (std::optional<VectorPair> toe = v_.between(ankle, toe_of(ankle))) return toe;
+    return v_.between(ankle, heel_of(ankle));  // heel only
   }
   void solve_foot(int ankle) {
-    const std::optional<VectorPair> toe = v_.between(ankle, ankle + 4);
+    const std::optional<VectorPair> toe = v_.between(ankle, toe_of(ankle));
     if (toe)
-      two_vector_or_arc(ankle, toe, v_.between(ankle, ankle + 2));
+      two_vector_or_arc(ankle, toe, v_.between(ankle, heel_of(ankle)));
     else
       two_vector_or_arc(ankle, foot_primary(ankle), std::nullopt);
   }
@@ -496,8 +513,14 @@ double extent(const Points& points) {
   return e;
 }
 
-constexpr std::array<rig::JointPair, 8> kLimbBones = {
-    {{11, 13}, {13, 15}, {12, 14}, {14, 16}, {23, 25}, {25, 27}, {24, 26}, {26, 28}}};
+constexpr std::array<rig::JointPair, 8> kLimbBones = {{{lm::kLeftShoulder, lm::kLeftElbow},
+                                                       {lm::kLeftElbow, lm::kLeftWrist},
+                                                       {lm::kRightShoulder, lm::kRightElbow},
+                                                       {lm::kRightElbow, lm::kRightWrist},
+                                                       {lm::kLeftHip, lm::kLeftKnee},
+                                                       {lm::kLeftKnee, lm::kLeftAnkle},
+                                                       {lm::kRightHip, lm::kRightKnee},
+                                                       {lm::kRightKnee, lm::kRightAnkle}}};
 
 double angle_deg(const Vector3d& a, const Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * kDegPerRad;
@@ -520,8 +543,8 @@ void collect_torso_errors(const std::array<Vector3d, kRigJointCount>& rest, cons
   const RigObserved seen = rig_observed(observed);
   std::optional<Vector3d> chest = seen[kChest];
   const std::optional<Vector3d> neck = neck_point(seen), head = head_point(seen);
-  if (!chest && seen[kPelvis] && seen[11] && seen[12])
-    chest = 0.5 * *seen[kPelvis] + 0.25 * (*seen[11] + *seen[12]);
+  if (!chest && seen[kPelvis] && seen[lm::kLeftShoulder] && seen[lm::kRightShoulder])
+    chest = 0.5 * *seen[kPelvis] + 0.25 * (*seen[lm::kLeftShoulder] + *seen[lm::kRightShoulder]);
   const std::array<std::optional<Vector3d>, 4> points = {seen[kPelvis], chest, neck, head};
   constexpr std::array<int, 4> kIds = {kPelvis, kChest, kNeck, kHeadJoint};
   const rig::PosedSkeleton posed = rig::forward_kinematics(rest, pose);

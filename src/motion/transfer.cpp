@@ -4,6 +4,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "splatrig/core/landmark_ids.h"
+
 namespace splatrig::motion {
 
 SourceFrames frames_from_track(const PoseTrack& track) {
@@ -29,16 +31,18 @@ Result<Eigen::Matrix3d> source_to_rig(const MappedPositions& rest_lm,
                                       const MappedPositions& first,
                                       const std::string& source) {
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
-  if (rest_lm[23] && rest_lm[24] && rest_lm[11] && rest_lm[12]) {
-    const Eigen::Vector3d v =
-        0.5 * (*rest_lm[11] + *rest_lm[12]) - 0.5 * (*rest_lm[23] + *rest_lm[24]);
+  namespace lm = landmark;
+  if (rest_lm[lm::kLeftHip] && rest_lm[lm::kRightHip] && rest_lm[lm::kLeftShoulder] &&
+      rest_lm[lm::kRightShoulder]) {
+    const Eigen::Vector3d v = 0.5 * (*rest_lm[lm::kLeftShoulder] + *rest_lm[lm::kRightShoulder]) -
+                              0.5 * (*rest_lm[lm::kLeftHip] + *rest_lm[lm::kRightHip]);
     Eigen::Index axis = 0;
     v.cwiseAbs().maxCoeff(&axis);
     if (v.norm() > 0) up = Eigen::Vector3d::Unit(axis) * (v[axis] > 0 ? 1.0 : -1.0);
   }
-  if (!first[23] || !first[24])
+  if (!first[lm::kLeftHip] || !first[lm::kRightHip])
     return format_error(source + ": the hips (left_hip, right_hip) are not mapped");
-  Eigen::Vector3d left = *first[23] - *first[24];
+  Eigen::Vector3d left = *first[lm::kLeftHip] - *first[lm::kRightHip];
   left -= left.dot(up) * up;
   if (left.norm() < 1e-9)
     return format_error(source + ": the hips coincide in the first frame used");
@@ -153,16 +157,16 @@ Result<TransferResult> transfer(const rig::Skeleton& rest, const SourceFrames& s
   // (ankles, heels, toes) is as high as the rest pose's lowest; rotations alone would leave a
   // squatting avatar hanging from its hips.
   const auto rest_joints = rig::rig_joint_positions(rest);
-  double rest_floor = rest_joints[27].y();
-  for (int j = 27; j <= 32; ++j)
+  double rest_floor = rest_joints[landmark::kLeftAnkle].y();
+  for (int j = landmark::kLeftAnkle; j <= landmark::kRightFootIndex; ++j)
     rest_floor = std::min(rest_floor, rest_joints[static_cast<std::size_t>(j)].y());
   for (rig::MotionFrame& f : r.motion.frames) {
     Result<rig::Pose> p = rig::pose_from_commands(f.commands);
     if (!p) return p.status();
     if (keep_feet_on_floor) {
       const rig::PosedSkeleton posed = rig::forward_kinematics(rest_joints, *p);
-      double lowest = posed.position[27].y();
-      for (int j = 27; j <= 32; ++j)
+      double lowest = posed.position[landmark::kLeftAnkle].y();
+      for (int j = landmark::kLeftAnkle; j <= landmark::kRightFootIndex; ++j)
         lowest = std::min(lowest, posed.position[static_cast<std::size_t>(j)].y());
       f.root_translation = Eigen::Vector3d(0, rest_floor - lowest, 0);
       p->root_translation = f.root_translation;

@@ -8,6 +8,8 @@
 #include <numeric>
 #include <vector>
 
+#include "splatrig/core/landmark_ids.h"
+
 namespace splatrig::rig {
 
 namespace {
@@ -180,8 +182,9 @@ Result<Alignment> align_avatar(const GaussianCloud& avatar, const Skeleton& skel
   a.landmarks = *lm;
   for (int i = 0; i < kLandmarkCount; ++i) a.targets[i] = skeleton.position[kLandmarkJoints[i]];
   if (options.foot_target == FootTarget::kHeelToeMidpoint) {
-    a.targets[2] = 0.5 * skeleton.position[29] + 0.5 * skeleton.position[31];
-    a.targets[3] = 0.5 * skeleton.position[30] + 0.5 * skeleton.position[32];
+    for (int side = 0; side < 2; ++side)
+      a.targets[2 + side] = 0.5 * skeleton.position[landmark::kLeftHeel + side] +
+                            0.5 * skeleton.position[landmark::kLeftFootIndex + side];
   }
   Result<SimilarityFit> fit = solve_similarity(a.landmarks.position, a.targets);
   if (!fit) return fit.status();

@@ -1,6 +1,8 @@
 // Body parts of the joint tree and of the bone sets.
 #include "splatrig/rig/body_regions.h"
 
+#include "splatrig/core/landmark_ids.h"
+
 namespace splatrig::rig {
 
 const char* body_region_name(BodyRegion part) {
@@ -17,13 +19,13 @@ BodyRegion body_region_of_joint(int joint) {
     switch (j) {
       case kNeck:  // the neck, the head and the face
         return BodyRegion::kHead;
-      case 11:
+      case landmark::kLeftShoulder:
         return BodyRegion::kLeftArm;
-      case 12:
+      case landmark::kRightShoulder:
         return BodyRegion::kRightArm;
-      case 23:
+      case landmark::kLeftHip:
         return BodyRegion::kLeftLeg;
-      case 24:
+      case landmark::kRightHip:
         return BodyRegion::kRightLeg;
       default:
         break;
@@ -41,13 +43,13 @@ int attachment_joint(BodyRegion part) {
     case BodyRegion::kHead:
       return kNeck;
     case BodyRegion::kLeftArm:
-      return 11;
+      return landmark::kLeftShoulder;
     case BodyRegion::kRightArm:
-      return 12;
+      return landmark::kRightShoulder;
     case BodyRegion::kLeftLeg:
-      return 23;
+      return landmark::kLeftHip;
     case BodyRegion::kRightLeg:
-      return 24;
+      return landmark::kRightHip;
     default:
       return -1;
   }

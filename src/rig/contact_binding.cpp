@@ -13,6 +13,7 @@
 #include <numeric>
 
 #include "part_model.h"
+#include "splatrig/core/landmark_ids.h"
 #include "splatrig/core/parallel_for.h"
 #include "splatrig/rig/skin_weights.h"
 #include "surface_graph.h"
@@ -33,7 +34,8 @@ constexpr float kSeamAlongLimb = 0.25f;         // a seam lies around the limb's
 constexpr double kPropBeyondHand = 1.25;  // a prop reaches this many palm lengths from the wrist
 
 constexpr std::size_t kMaxBones = 40;                         // both bone sets have 34 or 35
-constexpr std::array<int, 4> kLimbJoints = {11, 12, 23, 24};  // where the limbs meet the torso
+constexpr std::array<int, 4> kLimbJoints = {                  // where the limbs meet the torso
+    landmark::kLeftShoulder, landmark::kRightShoulder, landmark::kLeftHip, landmark::kRightHip};
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -224,19 +226,22 @@ std::vector<Attachment> detect_props(const GaussianCloud& cloud, const PartModel
   const float gap = o.prop_gap_m * scale;
   const float reach2 = 0.35f * scale * 0.35f * scale;
   const std::size_t bones = model.frame.size();
-  std::array<std::vector<int>, 2> hand_bones;  // carried by the wrists 15, 16
+  namespace lm = landmark;
+  // Side h's wrist (0 left, 1 right), as an index into rest.
+  const auto wrist = [](std::size_t h) { return static_cast<std::size_t>(lm::kLeftWrist) + h; };
+  std::array<std::vector<int>, 2> hand_bones;  // carried by the wrists
   const std::span<const JointPair> set = bones_of(binding.bone_set);
   for (std::size_t k = 0; k < bones; ++k) {
     const int c = bone_carrier(set[k]);
-    if (c == 15 || c == 16) hand_bones[c == 15 ? 0 : 1].push_back(static_cast<int>(k));
+    if (c == lm::kLeftWrist || c == lm::kRightWrist)
+      hand_bones[c == lm::kLeftWrist ? 0 : 1].push_back(static_cast<int>(k));
   }
-  // A palm's length: wrist to its farther knuckle (17/19, 18/20).
+  // A palm's length: wrist to its farther knuckle (pinky, index).
   std::array<double, 2> hand_length{0, 0};
   for (std::size_t h = 0; h < 2; ++h)
-    for (const int f : h == 0 ? std::array<int, 2>{17, 19} : std::array<int, 2>{18, 20})
-      hand_length[h] = std::max(
-          hand_length[h],
-          (rest[static_cast<std::size_t>(f)] - rest[static_cast<std::size_t>(15 + h)]).norm());
+    for (const int f : {lm::kLeftPinky, lm::kLeftIndex})
+      hand_length[h] =
+          std::max(hand_length[h], (rest[static_cast<std::size_t>(f) + h] - rest[wrist(h)]).norm());
   // Unexplained Gaussians near a wrist.
   std::vector<std::uint8_t> odd(n, 0);
   splatrig::detail::parallel_for(
@@ -244,8 +249,8 @@ std::vector<Attachment> detect_props(const GaussianCloud& cloud, const PartModel
         for (std::size_t i = b; i < e; ++i) {
           if (binding.bone[i] == kUnbound) continue;
           const float* p = &cloud.pos[3 * i];
-          if (!(distance2(p, rest[15]) < static_cast<double>(reach2) ||
-                distance2(p, rest[16]) < static_cast<double>(reach2)))
+          if (!(distance2(p, rest[lm::kLeftWrist]) < static_cast<double>(reach2) ||
+                distance2(p, rest[lm::kRightWrist]) < static_cast<double>(reach2)))
             continue;
           float best = std::numeric_limits<float>::infinity();
           for (std::size_t k = 0; k < bones && best > gap; ++k) {
@@ -282,7 +287,7 @@ std::vector<Attachment> detect_props(const GaussianCloud& cloud, const PartModel
       for (const int k : hand_bones[h])
         q.touch2[h] = std::min(q.touch2[h], detail::segment_distance_squared(
                                                 model.frame[static_cast<std::size_t>(k)], p));
-      const Eigen::Vector3d d = Eigen::Vector3d(p[0], p[1], p[2]) - rest[15 + h];
+      const Eigen::Vector3d d = Eigen::Vector3d(p[0], p[1], p[2]) - rest[wrist(h)];
       q.far[h] = std::max(q.far[h], d.norm());
     }
   }
@@ -297,7 +302,7 @@ std::vector<Attachment> detect_props(const GaussianCloud& cloud, const PartModel
     if (q.far[h] < kPropBeyondHand * hand_length[h]) continue;  // the hand's own fingers
     Attachment a;
     a.kind = Attachment::Kind::kDetected;
-    a.joint = h == 0 ? 15 : 16;
+    a.joint = static_cast<int>(wrist(h));
     const auto& hb = hand_bones[h];
     for (std::size_t i = 0; i < n; ++i)
       if (comp[i] == root && binding.bone[i] != kUnbound &&
@@ -352,9 +357,9 @@ double skeleton_height(const Skeleton& skeleton) {
   if (!(up.norm() > 0) || !up.allFinite()) return 1.75;
   up.normalize();
   double eyes = -1e300, feet = 1e300;
-  for (const int j : {1, 2, 3, 4, 5, 6})
+  for (int j = landmark::kLeftEyeInner; j <= landmark::kRightEyeOuter; ++j)
     eyes = std::max(eyes, skeleton.position[static_cast<std::size_t>(j)].dot(up));
-  for (const int j : {27, 28, 29, 30, 31, 32})
+  for (int j = landmark::kLeftAnkle; j <= landmark::kRightFootIndex; ++j)
     feet = std::min(feet, skeleton.position[static_cast<std::size_t>(j)].dot(up));
   const double h = (eyes - feet) / 0.93;  // the eyes sit at about 93 % of a person's height
   return std::isfinite(h) && h > 0.05 ? h : 1.75;
@@ -411,9 +416,10 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
     for (std::size_t q = 0; q < kLimbJoints.size(); ++q)
       decider.root_bone[static_cast<std::size_t>(body_region_of_joint(kLimbJoints[q]))] = roots[q];
     const Eigen::Vector3d down = (rest[kPelvis] - rest[kNeck]).normalized();  // neck to pelvis
-    for (const int j : {11, 12}) {
+    for (const int j : {landmark::kLeftShoulder, landmark::kRightShoulder}) {
+      const int elbow = landmark::kLeftElbow + (j - landmark::kLeftShoulder);
       const Eigen::Vector3d arm =
-          (rest[static_cast<std::size_t>(j + 2)] - rest[static_cast<std::size_t>(j)]).normalized();
+          (rest[static_cast<std::size_t>(elbow)] - rest[static_cast<std::size_t>(j)]).normalized();
       decider.closed[static_cast<std::size_t>(body_region_of_joint(j))] =
           arm.allFinite() && down.allFinite() &&
           arm.dot(down) > std::cos(kClosedArmDeg * 3.14159265358979 / 180.0);

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "json_fields.h"
+#include "splatrig/core/landmark_ids.h"
 #include "splatrig/io/file_bytes.h"
 
 namespace splatrig::rig {
@@ -34,28 +35,28 @@ struct StandardNames {
   const char* mixamo;
 };
 constexpr StandardNames kStandardNames[] = {
-    {2, "leftEye", "LeftEye"},
-    {5, "rightEye", "RightEye"},
-    {11, "leftUpperArm", "LeftArm"},
-    {12, "rightUpperArm", "RightArm"},
-    {13, "leftLowerArm", "LeftForeArm"},
-    {14, "rightLowerArm", "RightForeArm"},
-    {15, "leftHand", "LeftHand"},
-    {16, "rightHand", "RightHand"},
-    {17, "leftLittleProximal", "LeftHandPinky1"},
-    {18, "rightLittleProximal", "RightHandPinky1"},
-    {19, "leftIndexProximal", "LeftHandIndex1"},
-    {20, "rightIndexProximal", "RightHandIndex1"},
-    {21, "leftThumbProximal", "LeftHandThumb2"},
-    {22, "rightThumbProximal", "RightHandThumb2"},
-    {23, "leftUpperLeg", "LeftUpLeg"},
-    {24, "rightUpperLeg", "RightUpLeg"},
-    {25, "leftLowerLeg", "LeftLeg"},
-    {26, "rightLowerLeg", "RightLeg"},
-    {27, "leftFoot", "LeftFoot"},
-    {28, "rightFoot", "RightFoot"},
-    {31, "leftToes", "LeftToeBase"},
-    {32, "rightToes", "RightToeBase"},
+    {landmark::kLeftEye, "leftEye", "LeftEye"},
+    {landmark::kRightEye, "rightEye", "RightEye"},
+    {landmark::kLeftShoulder, "leftUpperArm", "LeftArm"},
+    {landmark::kRightShoulder, "rightUpperArm", "RightArm"},
+    {landmark::kLeftElbow, "leftLowerArm", "LeftForeArm"},
+    {landmark::kRightElbow, "rightLowerArm", "RightForeArm"},
+    {landmark::kLeftWrist, "leftHand", "LeftHand"},
+    {landmark::kRightWrist, "rightHand", "RightHand"},
+    {landmark::kLeftPinky, "leftLittleProximal", "LeftHandPinky1"},
+    {landmark::kRightPinky, "rightLittleProximal", "RightHandPinky1"},
+    {landmark::kLeftIndex, "leftIndexProximal", "LeftHandIndex1"},
+    {landmark::kRightIndex, "rightIndexProximal", "RightHandIndex1"},
+    {landmark::kLeftThumb, "leftThumbProximal", "LeftHandThumb2"},
+    {landmark::kRightThumb, "rightThumbProximal", "RightHandThumb2"},
+    {landmark::kLeftHip, "leftUpperLeg", "LeftUpLeg"},
+    {landmark::kRightHip, "rightUpperLeg", "RightUpLeg"},
+    {landmark::kLeftKnee, "leftLowerLeg", "LeftLeg"},
+    {landmark::kRightKnee, "rightLowerLeg", "RightLeg"},
+    {landmark::kLeftAnkle, "leftFoot", "LeftFoot"},
+    {landmark::kRightAnkle, "rightFoot", "RightFoot"},
+    {landmark::kLeftFootIndex, "leftToes", "LeftToeBase"},
+    {landmark::kRightFootIndex, "rightToes", "RightToeBase"},
     {kPelvis, "hips", "Hips"},
     {kNeck, "neck", "Neck"},
     {kSpine, "spine", "Spine"},
@@ -98,7 +99,7 @@ constexpr std::array<JointPair, 34> kTreeBones = {{
 std::vector<int> children_of(int joint) {
   switch (joint) {
     case kPelvis:
-      return {kSpine, 23, 24};
+      return {kSpine, landmark::kLeftHip, landmark::kRightHip};
     case kSpine:
       return {kChest};
     case kChest:
@@ -108,37 +109,40 @@ std::vector<int> children_of(int joint) {
     case kNeck:
       return {kHeadJoint};
     case kHeadJoint:
-      return {0};
+      return {landmark::kNose};
     case kLeftClavicle:
-      return {11};
+      return {landmark::kLeftShoulder};
     case kRightClavicle:
-      return {12};
-    case 0:
-      return {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
-    case 11:
-      return {13};
-    case 13:
-      return {15};
-    case 15:
-      return {17, 19, 21};
-    case 12:
-      return {14};
-    case 14:
-      return {16};
-    case 16:
-      return {18, 20, 22};
-    case 23:
-      return {25};
-    case 25:
-      return {27};
-    case 27:
-      return {29, 31};
-    case 24:
-      return {26};
-    case 26:
-      return {28};
-    case 28:
-      return {30, 32};
+      return {landmark::kRightShoulder};
+    case landmark::kNose:
+      return {landmark::kLeftEyeInner,  landmark::kLeftEye,  landmark::kLeftEyeOuter,
+              landmark::kRightEyeInner, landmark::kRightEye, landmark::kRightEyeOuter,
+              landmark::kLeftEar,       landmark::kRightEar, landmark::kMouthLeft,
+              landmark::kMouthRight};
+    case landmark::kLeftShoulder:
+      return {landmark::kLeftElbow};
+    case landmark::kLeftElbow:
+      return {landmark::kLeftWrist};
+    case landmark::kLeftWrist:
+      return {landmark::kLeftPinky, landmark::kLeftIndex, landmark::kLeftThumb};
+    case landmark::kRightShoulder:
+      return {landmark::kRightElbow};
+    case landmark::kRightElbow:
+      return {landmark::kRightWrist};
+    case landmark::kRightWrist:
+      return {landmark::kRightPinky, landmark::kRightIndex, landmark::kRightThumb};
+    case landmark::kLeftHip:
+      return {landmark::kLeftKnee};
+    case landmark::kLeftKnee:
+      return {landmark::kLeftAnkle};
+    case landmark::kLeftAnkle:
+      return {landmark::kLeftHeel, landmark::kLeftFootIndex};
+    case landmark::kRightHip:
+      return {landmark::kRightKnee};
+    case landmark::kRightKnee:
+      return {landmark::kRightAnkle};
+    case landmark::kRightAnkle:
+      return {landmark::kRightHeel, landmark::kRightFootIndex};
     default:
       return {};
   }
@@ -310,8 +314,9 @@ Status Skeleton::validate() const {
 
 Eigen::Vector3d default_joint_position(const Skeleton& skeleton, int joint) {
   const auto& s = skeleton.position;
-  const Eigen::Vector3d pelvis = 0.5 * s[23] + 0.5 * s[24];
-  const Eigen::Vector3d shoulders = 0.5 * s[11] + 0.5 * s[12];
+  const Eigen::Vector3d pelvis = 0.5 * s[landmark::kLeftHip] + 0.5 * s[landmark::kRightHip];
+  const Eigen::Vector3d shoulders =
+      0.5 * s[landmark::kLeftShoulder] + 0.5 * s[landmark::kRightShoulder];
   const auto along_spine = [&](double f) { return (1.0 - f) * pelvis + f * shoulders; };
   switch (joint) {
     case kPelvis:
@@ -325,11 +330,12 @@ Eigen::Vector3d default_joint_position(const Skeleton& skeleton, int joint) {
     case kUpperChest:
       return along_spine(0.8);
     case kHeadJoint:
-      return 0.75 * (0.5 * s[7] + 0.5 * s[8]) + 0.25 * s[0];
+      return 0.75 * (0.5 * s[landmark::kLeftEar] + 0.5 * s[landmark::kRightEar]) +
+             0.25 * s[landmark::kNose];
     case kLeftClavicle:
-      return 0.75 * shoulders + 0.25 * s[11];
+      return 0.75 * shoulders + 0.25 * s[landmark::kLeftShoulder];
     case kRightClavicle:
-      return 0.75 * shoulders + 0.25 * s[12];
+      return 0.75 * shoulders + 0.25 * s[landmark::kRightShoulder];
     default:
       break;
   }

@@ -22,11 +22,12 @@
 #include <vector>
 
 #include "splatrig/core/gaussian_cloud.h"
+#include "splatrig/core/landmark_ids.h"
 #include "splatrig/core/status.h"
 
 namespace splatrig {
 
-inline constexpr int kSyntheticJointCount = 33;  // MediaPipe BlazePose landmarks
+inline constexpr int kSyntheticJointCount = landmark::kCount;  // MediaPipe BlazePose landmarks
 
 enum class SyntheticPose {
   kA,  // arms ~45° below horizontal, palms towards the thighs

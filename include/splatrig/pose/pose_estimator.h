@@ -23,6 +23,7 @@
 #include <span>
 #include <string>
 
+#include "splatrig/core/landmark_ids.h"
 #include "splatrig/core/status.h"
 #include "splatrig/io/image.h"
 #include "splatrig/pose/model_files.h"
@@ -32,7 +33,7 @@
 
 namespace splatrig::pose {
 
-inline constexpr int kPoseLandmarkCount = 33;   // MediaPipe's body landmarks
+inline constexpr int kPoseLandmarkCount = landmark::kCount;  // MediaPipe's body landmarks
 inline constexpr int kModelLandmarkCount = 39;  // the model's: 33 + 2 auxiliary (ROI) + 4 unused
 inline constexpr int kLandmarkInputSize = 256;
 inline constexpr int kDetectorInputSize = 224;

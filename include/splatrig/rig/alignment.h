@@ -30,7 +30,9 @@ namespace splatrig::rig {
 inline constexpr int kLandmarkCount = 4;
 // Skeleton joints paired with the landmarks, in landmark order: left hand, right hand, left foot,
 // right foot (for the feet see FootTarget).
-inline constexpr std::array<int, kLandmarkCount> kLandmarkJoints = {19, 20, 31, 32};
+inline constexpr std::array<int, kLandmarkCount> kLandmarkJoints = {
+    landmark::kLeftIndex, landmark::kRightIndex, landmark::kLeftFootIndex,
+    landmark::kRightFootIndex};
 const char* landmark_name(int landmark);  // "left_hand", "right_hand", "left_foot", "right_foot"
 
 // What the foot landmarks (the median of each side's lowest Gaussians, i.e. the middle of the

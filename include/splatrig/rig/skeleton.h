@@ -33,11 +33,12 @@
 #include <string_view>
 #include <vector>
 
+#include "splatrig/core/landmark_ids.h"
 #include "splatrig/core/status.h"
 
 namespace splatrig::rig {
 
-inline constexpr int kMediaPipeJointCount = 33;
+inline constexpr int kMediaPipeJointCount = landmark::kCount;  // ids 0..32: landmark_ids.h
 inline constexpr int kPelvis = 33;  // the root: midpoint of hips 23, 24
 inline constexpr int kNeck = 34;
 inline constexpr int kSpine = 35;
