@@ -6,16 +6,20 @@
 
 #include <nlohmann/json.hpp>
 
-// The rig module's checked JSON access (private to src/, shared by the modules that read JSON).
+#include "splatrig/core/landmark_ids.h"
+#include "splatrig/io/json_fields.h"
+
+// joint_ref: a joint id or name in the rig module's JSON (private to src/rig).
 #include "../rig/json_fields.h"
 
 namespace splatrig::autorig {
 
 namespace {
 
-using rig::detail::field_error;
-using rig::detail::Json;
-namespace fields = rig::detail;
+using io::json_fields::field_error;
+using io::json_fields::Json;
+using rig::detail::joint_ref;
+namespace fields = io::json_fields;
 
 constexpr int kMaxJoint = rig::kMediaPipeJointCount - 1;
 constexpr const char* kSkeletonFormat = "splatrig.skeleton/1";
@@ -41,7 +45,7 @@ Status read_entry(const Json& entry, const std::string& path, std::optional<int>
   if (!entry.is_object()) return field_error(path, "must be an object");
   std::optional<int> id = keyed_id;
   if (const auto it = entry.find("id"); it != entry.end()) {
-    Result<int> r = fields::joint_ref(*it, fields::child_path(path, "id"), kMaxJoint);
+    Result<int> r = joint_ref(*it, fields::child_path(path, "id"), kMaxJoint);
     if (!r) return r.status();
     if (id && *id != *r) return field_error(fields::child_path(path, "id"), "contradicts the key");
     id = *r;
@@ -54,7 +58,7 @@ Status read_entry(const Json& entry, const std::string& path, std::optional<int>
         return field_error(name_path, std::string("must be \"") + rig::joint_name(*id) +
                                           "\" for joint " + std::to_string(*id));
     } else {
-      Result<int> r = fields::joint_ref(*it, name_path, kMaxJoint);
+      Result<int> r = joint_ref(*it, name_path, kMaxJoint);
       if (!r) return r.status();
       id = *r;
     }
@@ -161,10 +165,11 @@ Result<GroundTruthJoints> read_ground_truth_joints(const std::string& path) {
 }
 
 JointGroup joint_group(int joint) {
-  if (joint >= 11 && joint <= 16) return JointGroup::kCore;
-  if (joint >= 23 && joint <= 26) return JointGroup::kCore;
-  if (joint >= 17 && joint <= 22) return JointGroup::kHands;
-  if (joint >= 27 && joint <= 32) return JointGroup::kExtremities;
+  namespace lm = landmark;
+  if (joint >= lm::kLeftShoulder && joint <= lm::kRightWrist) return JointGroup::kCore;
+  if (joint >= lm::kLeftHip && joint <= lm::kRightKnee) return JointGroup::kCore;
+  if (joint >= lm::kLeftPinky && joint <= lm::kRightThumb) return JointGroup::kHands;
+  if (joint >= lm::kLeftAnkle && joint <= lm::kRightFootIndex) return JointGroup::kExtremities;
   return JointGroup::kFace;
 }
 
