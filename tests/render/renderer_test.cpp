@@ -1,11 +1,13 @@
-// The tiled renderer against the brute-force reference on random scenes, thread-count
-// determinism, and analytic checks: one isotropic Gaussian's footprint and peak, SH colour
-// against eval_sh in the view direction, and invariance under rotating cloud and camera together.
+// The tiled renderer against the brute-force reference on random scenes (bit for bit),
+// thread-count determinism, and analytic checks: one isotropic Gaussian's footprint and peak, SH
+// colour against eval_sh in the view direction, and invariance under rotating cloud and camera
+// together.
 #include "splatrig/render/renderer.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -19,6 +21,7 @@ namespace {
 
 using testing::TestRng;
 
+// Where the geometry itself changes (rotating cloud and camera together): one 8-bit step.
 constexpr float kTolerance = 1.0f / 255.0f;
 
 // A camera at the origin looking down +z (identity rotation, 90° horizontal field of view).
@@ -56,6 +59,15 @@ float max_difference(const std::vector<float>& a, const std::vector<float>& b) {
   return worst;
 }
 
+// Values whose bits differ (the tiled renderer and the reference must agree exactly).
+std::size_t differing_bits(const std::vector<float>& a, const std::vector<float>& b) {
+  EXPECT_EQ(a.size(), b.size());
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i)
+    n += std::bit_cast<std::uint32_t>(a[i]) != std::bit_cast<std::uint32_t>(b[i]) ? 1 : 0;
+  return n;
+}
+
 double covered_fraction(const Frame& f) {
   return static_cast<double>(
              std::count_if(f.alpha.begin(), f.alpha.end(), [](float a) { return a > 0.5f; })) /
@@ -83,9 +95,12 @@ TEST(RendererTest, TiledMatchesBruteForceReference) {
       Frame tiled = render_or_die(renderer, cloud, camera, options);
       Frame reference;
       ASSERT_TRUE(render_reference(cloud, camera, options, &reference));
-      EXPECT_LE(max_difference(tiled.rgb, reference.rgb), kTolerance);
-      EXPECT_LE(max_difference(tiled.alpha, reference.alpha), kTolerance);
-      EXPECT_LE(max_difference(tiled.depth, reference.depth), 1e-3f);
+      EXPECT_EQ(differing_bits(tiled.rgb, reference.rgb), 0u)
+          << "max difference " << max_difference(tiled.rgb, reference.rgb);
+      EXPECT_EQ(differing_bits(tiled.alpha, reference.alpha), 0u)
+          << "max difference " << max_difference(tiled.alpha, reference.alpha);
+      EXPECT_EQ(differing_bits(tiled.depth, reference.depth), 0u)
+          << "max difference " << max_difference(tiled.depth, reference.depth);
       EXPECT_GT(covered_fraction(tiled), 0.05) << "the scene should not be empty";
       EXPECT_GT(renderer.last_timings().fragments, 0u);
     }
@@ -101,8 +116,10 @@ TEST(RendererTest, OddSizesMatchReference) {
   const Frame tiled = render_or_die(renderer, cloud, camera);
   Frame reference;
   ASSERT_TRUE(render_reference(cloud, camera, {}, &reference));
-  EXPECT_LE(max_difference(tiled.rgb, reference.rgb), kTolerance);
-  EXPECT_LE(max_difference(tiled.alpha, reference.alpha), kTolerance);
+  EXPECT_EQ(differing_bits(tiled.rgb, reference.rgb), 0u)
+      << "max difference " << max_difference(tiled.rgb, reference.rgb);
+  EXPECT_EQ(differing_bits(tiled.alpha, reference.alpha), 0u)
+      << "max difference " << max_difference(tiled.alpha, reference.alpha);
 }
 
 TEST(RendererTest, ThreadCountDoesNotChangeABit) {

@@ -12,7 +12,10 @@
 // differences: pixel (x, y) is sampled at its centre (x+0.5, y+0.5) (camera.h), and a Gaussian
 // covers exactly the pixels inside its 3σ ellipse (dᵀΣ⁻¹d ≤ 9) rather than every pixel of the
 // tiles its 3σ square touches, so the image does not depend on the tile size and the tiled
-// renderer equals the brute-force reference below (bit for bit, as the tests check).
+// renderer equals the brute-force reference below bit for bit (colour, alpha and depth; the
+// tests compare the bits). That needs both paths to round every operation alike: the module is
+// built with -ffp-contract=off, so no compiler fuses a multiply-add in one path and not the
+// other (on x86-64 without FMA this changes no instruction).
 #pragma once
 
 #include <array>
