@@ -42,14 +42,6 @@ constexpr std::array<std::pair<const char*, const char*>, 5> kVendorFiles = {{
     {"@sparkjsdev/spark/dist/spark.module.js", "vendor/spark/spark.module.js"},
 }};
 
-Status write_text(const std::string& path, std::string_view text) {
-  return io::write_file_atomic(path, [&](std::FILE* out) {
-    if (!text.empty() && std::fwrite(text.data(), 1, text.size(), out) != text.size())
-      return write_error("short write");
-    return Status::ok();
-  });
-}
-
 Status make_dirs(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -217,7 +209,7 @@ Result<std::uint64_t> write_viewer(const rig::RigData& rig, const std::vector<Na
   for (const ViewerFile& f : *files) {
     const fs::path path = fs::path(dir) / f.path;
     if (Status s = make_dirs(path.parent_path()); !s) return s;
-    if (Status s = write_text(path.string(), f.bytes); !s) return s;
+    if (Status s = io::write_text_file_atomic(path.string(), f.bytes); !s) return s;
     if (f.rig_data) rig_bytes += f.bytes.size();
   }
   return rig_bytes;
