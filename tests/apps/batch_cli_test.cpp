@@ -7,11 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -314,11 +314,25 @@ TEST(BatchExamples, KubernetesJobShardsAreItsCompletions) {
   const std::string yaml = text.str();
   EXPECT_NE(yaml.find("completionMode: Indexed"), std::string::npos);
   EXPECT_NE(yaml.find("--frames \"$JOB_COMPLETION_INDEX/$SHARDS\""), std::string::npos);
-  std::smatch completions, shards;
-  ASSERT_TRUE(std::regex_search(yaml, completions, std::regex(R"re(\n  completions: (\d+))re")));
-  ASSERT_TRUE(
-      std::regex_search(yaml, shards, std::regex(R"re(name: SHARDS\n\s+value: "(\d+)")re")));
-  EXPECT_EQ(shards[1].str(), completions[1].str());
+  // The digits at a position (std::regex is avoided: GCC 12 warns inside it under the sanitizers).
+  const auto digits_at = [&](size_t at) {
+    size_t end = at;
+    while (end < yaml.size() && std::isdigit(static_cast<unsigned char>(yaml[end]))) ++end;
+    return yaml.substr(at, end - at);
+  };
+  const std::string completions_key = "\n  completions: ";
+  const size_t completions_at = yaml.find(completions_key);
+  ASSERT_NE(completions_at, std::string::npos);
+  const std::string completions = digits_at(completions_at + completions_key.size());
+  const std::string shards_key = "name: SHARDS\n";
+  size_t value_at = yaml.find(shards_key);
+  ASSERT_NE(value_at, std::string::npos);
+  value_at += shards_key.size();
+  while (value_at < yaml.size() && yaml[value_at] == ' ') ++value_at;
+  ASSERT_EQ(yaml.compare(value_at, 8, "value: \""), 0) << "SHARDS' value on the next line";
+  const std::string shards = digits_at(value_at + 8);
+  ASSERT_FALSE(completions.empty());
+  EXPECT_EQ(shards, completions);
 }
 
 }  // namespace
