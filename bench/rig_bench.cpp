@@ -161,7 +161,7 @@ void BM_ExportGlb(benchmark::State& state) {
   motion.motion.fps = 30;
   for (int f = 0; f < 300; ++f) {
     const double a = 60.0 * std::sin(f * 0.05);
-    MotionFrame frame;
+    motion::MotionFrame frame;
     frame.commands = {
         {.joint = 11, .axis = Eigen::Vector3d::UnitZ(), .angle_deg = a, .axis_name = 0},
         {.joint = 13, .axis = Eigen::Vector3d::UnitX(), .angle_deg = a / 2, .axis_name = 0},

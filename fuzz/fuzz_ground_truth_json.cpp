@@ -6,12 +6,12 @@
 #include <cstdint>
 #include <string_view>
 
-#include "splatrig/autorig/evaluation.h"
+#include "splatrig/eval/rig_eval.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  namespace ar = splatrig::autorig;
+  namespace ev = splatrig::eval;
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  auto truth = ar::parse_ground_truth_joints(text, "fuzz.json");
+  auto truth = ev::parse_ground_truth_joints(text, "fuzz.json");
   if (!truth) return 0;
   splatrig::rig::Skeleton sk = splatrig::rig::Skeleton::with_mediapipe_connections();
   int present = 0;
@@ -22,7 +22,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       ++present;
     }
   if (present == 0) return 0;
-  auto e = ar::evaluate_rig(sk, splatrig::Similarity{}, *truth);
+  auto e = ev::evaluate_rig(sk, splatrig::Similarity{}, *truth);
   if (!e) return 0;  // e.g. positions too large for the skeleton's checks
   if (static_cast<int>(e->joints.size()) != present) __builtin_trap();
   for (const auto& je : e->joints)

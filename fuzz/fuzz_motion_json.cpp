@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include "splatrig/rig/motion.h"
+#include "splatrig/motion/motion.h"
 
 namespace {
 
@@ -28,10 +28,10 @@ bool finite(const rig::Pose& p) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  auto r = rig::parse_motion_json(text, "fuzz.json");
+  auto r = motion::parse_motion_json(text, "fuzz.json");
   if (!r) return 0;
   if (!(r->fps > 0) || !std::isfinite(r->fps) || r->frames.empty()) __builtin_trap();
-  auto again = rig::parse_motion_json(rig::motion_to_json(*r), "fuzz.json");
+  auto again = motion::parse_motion_json(motion::motion_to_json(*r), "fuzz.json");
   if (!again || again->fps != r->fps || again->frames.size() != r->frames.size()) __builtin_trap();
   std::size_t commands = 0;
   for (std::size_t f = 0; f < r->frames.size(); ++f) {
@@ -43,8 +43,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     commands += a.size();
   }
   if (r->frames.size() > 16 || commands > 256) return 0;  // keep each run fast
-  for (rig::Interpolation mode : {rig::Interpolation::kSlerp, rig::Interpolation::kAngular}) {
-    auto poses = rig::interpolate_motion(*r, 3, mode);
+  for (motion::Interpolation mode : {motion::Interpolation::kSlerp, motion::Interpolation::kAngular}) {
+    auto poses = motion::interpolate_motion(*r, 3, mode);
     if (!poses || poses->size() != (r->frames.size() - 1) * 3 + 1) __builtin_trap();
     for (const rig::Pose& p : *poses)
       if (!finite(p)) __builtin_trap();

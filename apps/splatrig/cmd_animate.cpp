@@ -17,7 +17,7 @@
 #include "splatrig/io/image.h"
 #include "splatrig/io/splat_sequence.h"
 #include "splatrig/render/renderer.h"
-#include "splatrig/rig/motion.h"
+#include "splatrig/motion/motion.h"
 #include "splatrig/rig/pose.h"
 #include "splatrig/rig/rig_dir.h"
 
@@ -38,9 +38,9 @@ struct AnimateArgs {
   RenderSettings settings;
 };
 
-Result<rig::Interpolation> parse_interp(const std::string& text) {
-  if (text == "angle") return rig::Interpolation::kAngular;
-  Result<rig::Interpolation> m = rig::parse_interpolation(text);
+Result<motion::Interpolation> parse_interp(const std::string& text) {
+  if (text == "angle") return motion::Interpolation::kAngular;
+  Result<motion::Interpolation> m = motion::parse_interpolation(text);
   if (!m) return usage_error("--interp '" + text + "': use slerp or angle");
   return m;
 }
@@ -114,7 +114,7 @@ int run_animate(const AnimateArgs& a) {
   }
   std::string frames_dir = a.frames_dir;
   if (!frames_dir.empty() && frames_dir.back() != '/') frames_dir += '/';
-  Result<rig::Interpolation> mode = parse_interp(a.interp);
+  Result<motion::Interpolation> mode = parse_interp(a.interp);
   if (!mode) return report(mode.status());
   Result<render::RenderOptions> options = render_options(a.settings);
   if (!options) return report(options.status());
@@ -126,20 +126,20 @@ int run_animate(const AnimateArgs& a) {
   if (!skin) return report(skin.status());
   Result<rig::RigData> r = rig::read_rig_dir(a.rig);
   if (!r) return report(r.status());
-  Result<rig::Motion> motion = rig::read_motion_json(a.motion);
+  Result<motion::Motion> motion = motion::read_motion_json(a.motion);
   if (!motion) return report(motion.status());
   // A timed motion (motion transfer: every frame has "t") is resampled on quaternions at the
   // output rate; key frames get --steps interpolated poses between them.
   bool timed = true;
-  for (const rig::MotionFrame& f : motion->frames) timed = timed && f.t_s >= 0;
+  for (const motion::MotionFrame& f : motion->frames) timed = timed && f.t_s >= 0;
   const bool resample = timed && a.steps == 0;
   const int steps = a.steps > 0 ? a.steps : 10;
   const double fps = a.fps > 0 ? a.fps : resample ? motion->fps : motion->fps * steps;
   if (resample && !(fps > 0 && fps <= 1000))
     return report(usage_error("the motion's fps " + std::to_string(motion->fps) +
                               " is outside (0, 1000]; give --fps"));
-  Result<std::vector<rig::Pose>> poses = resample ? rig::resample_motion(*motion, fps)
-                                                  : rig::interpolate_motion(*motion, steps, *mode);
+  Result<std::vector<rig::Pose>> poses = resample ? motion::resample_motion(*motion, fps)
+                                                  : motion::interpolate_motion(*motion, steps, *mode);
   if (!poses) return report(poses.status());
   if (!(fps > 0) || fps > 1000 || !std::isfinite(fps))
     return report(usage_error("the frame rate (motion fps " + std::to_string(motion->fps) +
@@ -209,7 +209,7 @@ int run_animate(const AnimateArgs& a) {
                r->avatar.size(), motion->frames.size(), describe_span(*span, total).c_str(), width,
                height, fps,
                resample ? "resampled on quaternions at the output rate"
-                        : (std::string(rig::interpolation_name(*mode)) + " interpolation, " +
+                        : (std::string(motion::interpolation_name(*mode)) + " interpolation, " +
                            std::to_string(steps) + " steps")
                               .c_str(),
                seconds, a.output.c_str(), frames_dir.empty() ? "" : " and frames in ",

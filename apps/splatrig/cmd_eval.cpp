@@ -10,8 +10,8 @@
 #include "commands.h"
 #include "exit_codes.h"
 #include "rig_common.h"
-#include "splatrig/autorig/evaluation.h"
 #include "splatrig/eval/gt_avatar.h"
+#include "splatrig/eval/rig_eval.h"
 #include "splatrig/eval/skinning_eval.h"
 #include "splatrig/io/image.h"
 #include "splatrig/rig/rig_dir.h"
@@ -43,7 +43,7 @@ int column_width(const Display& d) {
   return std::max(10, static_cast<int>(d.unit.size()) + 5);
 }
 
-void print_group(const char* name, const autorig::ErrorSummary& s, const Display& d) {
+void print_group(const char* name, const eval::ErrorSummary& s, const Display& d) {
   const int w = column_width(d);
   if (s.count == 0) {
     std::printf("%-12s %6d %*s %*s  %s\n", name, 0, w, "-", w, "-", "(no ground truth)");
@@ -53,16 +53,16 @@ void print_group(const char* name, const autorig::ErrorSummary& s, const Display
               d.factor * s.max, rig::joint_name(s.max_joint), s.max_joint);
 }
 
-void print_table(const autorig::RigEvaluation& e, const EvalArgs& a, const Display& d) {
+void print_table(const eval::RigEvaluation& e, const EvalArgs& a, const Display& d) {
   std::printf("rig %s against %s: %zu joints, errors in %s (%s)\n", a.rig.c_str(), a.gt.c_str(),
               e.joints.size(), d.unit.c_str(),
               e.units == "m" ? "the ground truth's frame" : "the ground truth's units and frame");
   const int w = column_width(d);
   const std::string err_head = "error " + d.unit;
   std::printf("%4s  %-18s %-12s %*s\n", "id", "joint", "group", w, err_head.c_str());
-  for (const autorig::JointError& j : e.joints)
+  for (const eval::JointError& j : e.joints)
     std::printf("%4d  %-18s %-12s %*.2f\n", j.joint, rig::joint_name(j.joint),
-                autorig::joint_group_name(autorig::joint_group(j.joint)), w, d.factor * j.error);
+                eval::joint_group_name(eval::joint_group(j.joint)), w, d.factor * j.error);
   const std::string mean_head = "mean " + d.unit, max_head = "max " + d.unit;
   std::printf("\n%-12s %6s %*s %*s  %s\n", "group", "joints", w, mean_head.c_str(), w,
               max_head.c_str(), "worst joint");
@@ -154,11 +154,11 @@ int run_eval(const EvalArgs& a) {
     return report(
         usage_error("eval: give RIG_DIR and --gt GT.json, or --skinning GT_AVATAR_DIR..."));
   // The ground truth first: it is small, and a bad one should not wait for the avatar to load.
-  Result<autorig::GroundTruthJoints> gt = autorig::read_ground_truth_joints(a.gt);
+  Result<eval::GroundTruthJoints> gt = eval::read_ground_truth_joints(a.gt);
   if (!gt) return report(gt.status());
   Result<rig::RigData> rig = rig::read_rig_dir(a.rig);
   if (!rig) return report(rig.status());
-  Result<autorig::RigEvaluation> e = autorig::evaluate_rig(rig->skeleton, rig->alignment, *gt);
+  Result<eval::RigEvaluation> e = eval::evaluate_rig(rig->skeleton, rig->alignment, *gt);
   if (!e) {
     // The rig reader checked its files, so an invalid alignment or skeleton is the rig's fault.
     const Status s = e.status();
@@ -167,7 +167,7 @@ int run_eval(const EvalArgs& a) {
             .with_file(a.rig));
   }
   if (a.json) {
-    const std::string text = autorig::evaluation_to_json(*e, {a.rig, a.gt});
+    const std::string text = eval::evaluation_to_json(*e, {a.rig, a.gt});
     std::fwrite(text.data(), 1, text.size(), stdout);
     return kExitOk;
   }

@@ -12,7 +12,7 @@
 #include "splatrig/handoff/web_viewer.h"
 #include "rig_common.h"
 #include "splatrig/io/file_bytes.h"
-#include "splatrig/rig/motion.h"
+#include "splatrig/motion/motion.h"
 #include "splatrig/rig/pose.h"
 #include "splatrig/rig/rig_dir.h"
 

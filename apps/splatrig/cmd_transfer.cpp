@@ -23,7 +23,7 @@
 #include "splatrig/motion/transfer.h"
 #include "splatrig/pose/pose_overlay.h"
 #include "splatrig/render/renderer.h"
-#include "splatrig/rig/motion.h"
+#include "splatrig/motion/motion.h"
 #include "splatrig/rig/rig_dir.h"
 
 namespace splatrig::cli {
@@ -210,7 +210,7 @@ int run_transfer(const TransferArgs& a) {
   Result<FrameSpan> span = select_frames(selection, total);
   if (!span) return report(span.status());
   OutputGuard guard;
-  if (Status s = guard.add(rig::write_motion_json(tr->motion, a.output), a.output); !s)
+  if (Status s = guard.add(motion::write_motion_json(tr->motion, a.output), a.output); !s)
     return report(s);
   if (!a.skeletons.empty()) {
     const std::string text = motion::skeletons_json(rig->skeleton, frames, *tr);

@@ -7,7 +7,7 @@
 #include <system_error>
 
 #include "splatrig/io/file_bytes.h"
-#include "splatrig/rig/motion.h"
+#include "splatrig/motion/motion.h"
 #include "splatrig/render/renderer.h"
 
 namespace splatrig::cli {
@@ -357,7 +357,7 @@ std::string joint_names_help() {
 Result<std::vector<handoff::NamedMotion>> read_named_motions(const std::vector<std::string>& paths) {
   std::vector<handoff::NamedMotion> motions;
   for (const std::string& path : paths) {
-    Result<rig::Motion> m = rig::read_motion_or_pose(path);
+    Result<motion::Motion> m = motion::read_motion_or_pose(path);
     if (!m) return m.status();
     std::string name = std::filesystem::path(path).stem().string();
     for (const handoff::NamedMotion& other : motions)

@@ -119,7 +119,7 @@ Status write_text_file(const std::string& path, const std::string& text);
 // 11 left_shoulder = leftUpperArm = mixamorig:LeftArm, ...".
 std::string joint_names_help();
 
-// --motion files (motions or poses, rig::read_motion_or_pose), each named after its file's stem
+// --motion files (motions or poses, motion::read_motion_or_pose), each named after its file's stem
 // (made unique with _<index>): what export and view play.
 Result<std::vector<handoff::NamedMotion>> read_named_motions(const std::vector<std::string>& paths);
 

@@ -6,7 +6,8 @@
 //   pose     BlazePose (MediaPipe's models on XNNPACK)
 //   rig      skeleton, alignment, binding, skin weights, posing, skinning, rig directories
 //   autorig  from an avatar to a rig with no manual step (auto_rig.h)
-//   motion   motion transfer: video pose tracks, BVH, glTF clips, retargeting
+//   motion   motions (motion.json, interpolation) and motion transfer: video pose tracks, BVH,
+//            glTF clips, retargeting
 //   eval     measuring against ground-truth avatars
 //   handoff  the animated glTF export for engines
 // Include single headers instead to keep compile times down; link splatrig::splatrig (or one
@@ -60,7 +61,6 @@
 #include "splatrig/rig/binding.h"
 #include "splatrig/rig/body_regions.h"
 #include "splatrig/rig/contact_binding.h"
-#include "splatrig/rig/motion.h"
 #include "splatrig/rig/pose.h"
 #include "splatrig/rig/rig_dir.h"
 #include "splatrig/rig/rig_posing.h"
@@ -69,7 +69,6 @@
 #include "splatrig/rig/skinning.h"
 #include "splatrig/autorig/auto_rig.h"
 #include "splatrig/autorig/body_axes.h"
-#include "splatrig/autorig/evaluation.h"
 #include "splatrig/autorig/joint_centering.h"
 #include "splatrig/autorig/orientation.h"
 #include "splatrig/autorig/rig_report.h"
@@ -77,9 +76,11 @@
 #include "splatrig/autorig/view_set.h"
 #include "splatrig/motion/bvh.h"
 #include "splatrig/motion/gltf_clip.h"
+#include "splatrig/motion/motion.h"
 #include "splatrig/motion/pose_track.h"
 #include "splatrig/motion/retarget.h"
 #include "splatrig/motion/transfer.h"
 #include "splatrig/eval/gt_avatar.h"
+#include "splatrig/eval/rig_eval.h"
 #include "splatrig/eval/skinning_eval.h"
 #include "splatrig/handoff/gltf_avatar.h"

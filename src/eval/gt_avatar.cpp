@@ -9,7 +9,7 @@
 #include <map>
 #include <numeric>
 
-#include "splatrig/autorig/evaluation.h"
+#include "splatrig/eval/rig_eval.h"
 #include "splatrig/core/byte_codec.h"
 #include "splatrig/core/landmark_ids.h"
 #include "splatrig/io/file_bytes.h"
@@ -90,7 +90,7 @@ bool names_head(std::string name) {
 // Our 33 joints from gt.json's "joints" (any subset), the missing ones placed as documented.
 Result<rig::Skeleton> read_skeleton(const std::string& gt_path,
                                     const std::vector<ModelJoint>& model) {
-  Result<autorig::GroundTruthJoints> gt = autorig::read_ground_truth_joints(gt_path);
+  Result<eval::GroundTruthJoints> gt = eval::read_ground_truth_joints(gt_path);
   if (!gt) return gt.status();
   rig::Skeleton s = rig::Skeleton::with_mediapipe_connections();
   for (int j : {landmark::kLeftShoulder, landmark::kRightShoulder, landmark::kLeftElbow,

@@ -209,25 +209,25 @@ Status add_animations(io::GltfWriter& w, std::span<const NamedMotion> motions, d
                       std::span<const JointNodes> trees) {
   const rig::JointTree& tree = rig::joint_tree();
   for (const NamedMotion& nm : motions) {
-    const rig::Motion& motion = nm.motion;
+    const motion::Motion& motion = nm.motion;
     if (motion.frames.empty()) return usage_error("motion " + nm.name + ": no frames");
     std::vector<rig::Pose> poses;
     std::vector<float> times;
     if (fps > 0) {
-      Result<std::vector<rig::Pose>> sampled = rig::resample_motion(motion, fps);
+      Result<std::vector<rig::Pose>> sampled = motion::resample_motion(motion, fps);
       if (!sampled) return usage_error("motion " + nm.name + ": " + sampled.status().message());
       poses = std::move(*sampled);
-      const double t0 = rig::frame_time(motion, 0);
+      const double t0 = motion::frame_time(motion, 0);
       for (std::size_t k = 0; k < poses.size(); ++k)
         times.push_back(static_cast<float>(t0 + static_cast<double>(k) / fps));
     } else {
       for (std::size_t k = 0; k < motion.frames.size(); ++k) {
-        Result<rig::Pose> p = rig::frame_pose(motion.frames[k]);
+        Result<rig::Pose> p = motion::frame_pose(motion.frames[k]);
         if (!p)
           return usage_error("motion " + nm.name + " frame " + std::to_string(k) + ": " +
                              p.status().message());
         poses.push_back(*p);
-        times.push_back(static_cast<float>(rig::frame_time(motion, k)));
+        times.push_back(static_cast<float>(motion::frame_time(motion, k)));
       }
     }
     for (std::size_t k = 1; k < times.size(); ++k)

@@ -17,7 +17,7 @@
 #include "splatrig/io/spz.h"
 #include "splatrig/io/splat_file.h"
 #include "splatrig/render/camera.h"
-#include "splatrig/rig/motion.h"
+#include "splatrig/motion/motion.h"
 #include "splatrig/rig/pose.h"
 #include "splatrig/rig/skeleton.h"
 
@@ -197,7 +197,7 @@ Result<std::vector<ViewerFile>> viewer_files(const rig::RigData& rig,
                    true});
   for (std::size_t k = 0; k < motions.size(); ++k)
     files.push_back({"rig/motion_" + std::to_string(k) + ".json",
-                     rig::motion_to_json(motions[k].motion), true});
+                     motion::motion_to_json(motions[k].motion), true});
   return files;
 }
 

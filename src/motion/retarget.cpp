@@ -673,7 +673,7 @@ std::vector<rig::RotationCommand> pose_to_commands(const rig::Pose& pose) {
   return out;
 }
 
-Result<rig::Motion> retarget_sequence(const rig::Skeleton& rest,
+Result<motion::Motion> retarget_sequence(const rig::Skeleton& rest,
                                       std::span<const ObservedJoints> frames, double fps,
                                       const RetargetOptions& options,
                                       std::vector<RetargetReport>* reports) {
@@ -691,7 +691,7 @@ Result<rig::Motion> retarget_sequence(const rig::Skeleton& rest,
     poses.push_back(*p);
   }
   smooth_poses(poses, options);
-  rig::Motion motion;
+  motion::Motion motion;
   motion.fps = fps;
   motion.frames.reserve(poses.size());
   for (const rig::Pose& p : poses) motion.frames.push_back({pose_to_commands(p)});

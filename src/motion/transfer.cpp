@@ -144,7 +144,7 @@ Result<SourceFrames> frames_from_gltf(const GltfClip& clip, int animation,
 
 Result<TransferResult> transfer(const rig::Skeleton& rest, const SourceFrames& source,
                                 const RetargetOptions& options, bool keep_feet_on_floor) {
-  Result<rig::Motion> m = retarget_sequence(rest, source.frames, source.fps, options);
+  Result<motion::Motion> m = retarget_sequence(rest, source.frames, source.fps, options);
   if (!m) return m.status();
   TransferResult r;
   r.motion = std::move(*m);
@@ -160,7 +160,7 @@ Result<TransferResult> transfer(const rig::Skeleton& rest, const SourceFrames& s
   double rest_floor = rest_joints[landmark::kLeftAnkle].y();
   for (int j = landmark::kLeftAnkle; j <= landmark::kRightFootIndex; ++j)
     rest_floor = std::min(rest_floor, rest_joints[static_cast<std::size_t>(j)].y());
-  for (rig::MotionFrame& f : r.motion.frames) {
+  for (motion::MotionFrame& f : r.motion.frames) {
     Result<rig::Pose> p = rig::pose_from_commands(f.commands);
     if (!p) return p.status();
     if (keep_feet_on_floor) {
@@ -198,7 +198,7 @@ std::string skeletons_json(const rig::Skeleton& rest, const SourceFrames& source
     for (const auto& o : source.frames[k])
       observed.push_back(o ? nlohmann::ordered_json({o->x(), o->y(), o->z()})
                            : nlohmann::ordered_json());
-    frames.push_back({{"t", rig::frame_time(result.motion, k)},
+    frames.push_back({{"t", motion::frame_time(result.motion, k)},
                       {"filled", k < source.filled.size() && source.filled[k]},
                       {"joints", joints},
                       {"source_joints", observed}});

@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "splatrig/autorig/auto_rig.h"
-#include "splatrig/autorig/evaluation.h"
 #include "splatrig/core/transform.h"
+#include "splatrig/eval/rig_eval.h"
 #include "splatrig/io/splat_file.h"
 #include "splatrig/pose/model_files.h"
 #include "test_support.h"
@@ -27,6 +27,10 @@
 namespace splatrig::autorig {
 namespace {
 
+using eval::GroundTruthJoints;
+using eval::RigEvaluation;
+using eval::evaluate_rig;
+using eval::read_ground_truth_joints;
 using splatrig::testing::kSanitized;
 
 // What the multiview method achieves on every avatar and rotation today (core joints 11–16,

@@ -17,7 +17,7 @@
 #include "splatrig/io/gltf_splats.h"
 #include "splatrig/motion/retarget.h"
 #include "splatrig/rig/contact_binding.h"
-#include "splatrig/rig/motion.h"
+#include "splatrig/motion/motion.h"
 #include "splatrig/rig/rig_dir.h"
 #include "splatrig/rig/skin_weights.h"
 #include "test_support.h"
@@ -56,7 +56,7 @@ TEST(GltfAvatarShared, EveryModeWithTwoMotionsOnTheSharedAvatars) {
     SCOPED_TRACE(name);
     testing::TempDir dir;
     const std::filesystem::path folder = shared / "data/avatars" / name;
-    rig::Motion poses;  // motion 2: the GT poses, one key frame per second, or a wave
+    motion::Motion poses;  // motion 2: the GT poses, one key frame per second, or a wave
     poses.fps = 1;
     poses.frames.push_back({});
     if (std::filesystem::exists(folder / "weights.bin")) {
@@ -93,8 +93,8 @@ TEST(GltfAvatarShared, EveryModeWithTwoMotionsOnTheSharedAvatars) {
     // Motion 1: the clip transferred.
     auto run = run_cli({"transfer", clip, "--rig", dir.file("rig"), "-o", dir.file("walk.json")});
     ASSERT_EQ(run.exit_code, 0) << run.err;
-    ASSERT_TRUE(rig::write_motion_json(poses, dir.file("gt_poses.json")));
-    Result<rig::Motion> walk = rig::read_motion_json(dir.file("walk.json"));
+    ASSERT_TRUE(motion::write_motion_json(poses, dir.file("gt_poses.json")));
+    Result<motion::Motion> walk = motion::read_motion_json(dir.file("walk.json"));
     ASSERT_TRUE(walk);
     for (const char* mode : {"skin", "parts", "both"}) {
       SCOPED_TRACE(mode);

@@ -30,7 +30,7 @@ using splatrig::testing::TempDir;
 struct Fixture {
   TempDir dir;
   rig::RigData rig;
-  rig::Motion motion;
+  motion::Motion motion;
   Fixture() {
     EXPECT_EQ(run_cli({"synth", "-o", dir.file("h.ply"), "--gaussians", "4000", "--skeleton",
                        dir.file("s.json")})
@@ -49,13 +49,13 @@ struct Fixture {
                     {"joint": "left_knee", "axis": "x", "angle": 50}], "root": [0, -0.05, 0.02]},
       {"commands": [{"joint": 11, "axis": [0, 1, 1], "angle": 150}, {"joint": "chest", "axis": "y", "angle": -30},
                     {"joint": "neck", "axis": "x", "angle": 20}]}]})";
-    Result<rig::Motion> m = rig::read_motion_json(dir.file("m.json"));
+    Result<motion::Motion> m = motion::read_motion_json(dir.file("m.json"));
     EXPECT_TRUE(m) << m.status().to_string();
     motion = *m;
   }
 };
 
-std::vector<std::byte> encode(const rig::RigData& rig, const rig::Motion& motion,
+std::vector<std::byte> encode(const rig::RigData& rig, const motion::Motion& motion,
                               ExportOptions options = {}) {
   const NamedMotion nm{"wave", motion};
   return splatrig::testing::capture([&](std::FILE* f) {
@@ -116,9 +116,9 @@ TEST(GltfAvatar, PlayerSkinningIsOurs) {
   const rig::JointTree& tree = rig::joint_tree();
   double worst_joint = 0, worst_splat = 0;
   for (std::size_t f = 0; f < fx.motion.frames.size(); ++f) {
-    const double t = rig::frame_time(fx.motion, f);
+    const double t = motion::frame_time(fx.motion, f);
     const auto world = motion::gltf_world_transforms(*clip, 0, t);
-    Result<rig::Pose> pose = rig::frame_pose(fx.motion.frames[f]);
+    Result<rig::Pose> pose = motion::frame_pose(fx.motion.frames[f]);
     ASSERT_TRUE(pose);
     const rig::PosedSkeleton posed = rig::forward_kinematics(rest, *pose);
     std::vector<Eigen::Matrix4d> skinning(skin.joints.size());
@@ -194,10 +194,10 @@ TEST(GltfAvatar, PartsFollowTheirJointsAsHardSkinning) {
   double worst = 0;
   std::size_t parts = 0, splats = 0;
   for (std::size_t f = 0; f < fx.motion.frames.size(); ++f) {
-    const auto world = motion::gltf_world_transforms(*clip, 0, rig::frame_time(fx.motion, f));
+    const auto world = motion::gltf_world_transforms(*clip, 0, motion::frame_time(fx.motion, f));
     GaussianCloud ours = fx.rig.avatar;
     ASSERT_TRUE(
-        rig::apply_pose(ours, fx.rig.binding, rest, *rig::frame_pose(fx.motion.frames[f]), 1));
+        rig::apply_pose(ours, fx.rig.binding, rest, *motion::frame_pose(fx.motion.frames[f]), 1));
     parts = splats = 0;
     for (std::size_t j = 0; j <= static_cast<std::size_t>(rig::kRigJointCount); ++j) {
       ASSERT_GE(nodes[j], 0) << j;
@@ -300,15 +300,15 @@ TEST(GltfAvatar, TransferTakesTheExportBackOntoTheRig) {
   const auto run =
       run_cli({"transfer", path, "--rig", fx.dir.file("rig"), "-o", fx.dir.file("back.json")});
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  Result<rig::Motion> back = rig::read_motion_json(fx.dir.file("back.json"));
+  Result<motion::Motion> back = motion::read_motion_json(fx.dir.file("back.json"));
   ASSERT_TRUE(back) << back.status().to_string();
   ASSERT_EQ(back->frames.size(), fx.motion.frames.size());
   const auto rest = rig::rig_joint_positions(fx.rig.skeleton);
   double worst = 0;
   for (std::size_t f = 0; f < back->frames.size(); ++f) {
     const rig::PosedSkeleton a =
-        rig::forward_kinematics(rest, *rig::frame_pose(fx.motion.frames[f]));
-    const rig::PosedSkeleton b = rig::forward_kinematics(rest, *rig::frame_pose(back->frames[f]));
+        rig::forward_kinematics(rest, *motion::frame_pose(fx.motion.frames[f]));
+    const rig::PosedSkeleton b = rig::forward_kinematics(rest, *motion::frame_pose(back->frames[f]));
     for (const int j : {11, 13, 15, 12, 14, 16, 23, 25, 27, 24, 26, 28, rig::kChest, rig::kNeck,
                         rig::kHeadJoint}) {
       const auto rel = [&](const rig::PosedSkeleton& p) -> Eigen::Vector3d {

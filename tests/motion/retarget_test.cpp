@@ -420,13 +420,13 @@ TEST(Retarget, SequenceFramesApplyToTheRestPose) {
   std::vector<ObservedJoints> frames;
   for (int t = 0; t < 5; ++t) frames.push_back(observed_from(rest, random_pose(rng)));
   std::vector<RetargetReport> reports;
-  Result<rig::Motion> motion = retarget_sequence(rest, frames, 25, {}, &reports);
+  Result<motion::Motion> motion = retarget_sequence(rest, frames, 25, {}, &reports);
   ASSERT_TRUE(motion) << motion.status().to_string();
   EXPECT_EQ(motion->fps, 25);
   ASSERT_EQ(motion->frames.size(), frames.size());
   EXPECT_EQ(reports.size(), frames.size());
   std::vector<rig::Pose> poses;
-  for (const rig::MotionFrame& f : motion->frames) {
+  for (const motion::MotionFrame& f : motion->frames) {
     Result<rig::Pose> p = rig::pose_from_commands(f.commands);
     ASSERT_TRUE(p);
     poses.push_back(*p);
@@ -443,7 +443,7 @@ TEST(Retarget, SequenceFramesApplyToTheRestPose) {
 }
 
 // Sum over frames of the rotation between consecutive local rotations of the left elbow.
-double elbow_path_deg(const rig::Motion& m) {
+double elbow_path_deg(const motion::Motion& m) {
   double sum = 0;
   Quaterniond prev = Quaterniond::Identity();
   for (std::size_t t = 0; t < m.frames.size(); ++t) {
@@ -459,13 +459,13 @@ TEST(Retarget, SmoothingAveragesQuaternionsAcrossFrames) {
   TestRng rng{31};
   // A constant pose: every smoothing leaves it as it is.
   const std::vector<ObservedJoints> still(6, observed_from(rest, random_pose(rng)));
-  Result<rig::Motion> plain = retarget_sequence(rest, still, 30, {});
+  Result<motion::Motion> plain = retarget_sequence(rest, still, 30, {});
   ASSERT_TRUE(plain);
   for (RotationSmoothing mode :
        {RotationSmoothing::kExponential, RotationSmoothing::kMovingAverage}) {
     RetargetOptions opt;
     opt.smoothing = mode;
-    Result<rig::Motion> smoothed = retarget_sequence(rest, still, 30, opt);
+    Result<motion::Motion> smoothed = retarget_sequence(rest, still, 30, opt);
     ASSERT_TRUE(smoothed);
     for (std::size_t t = 0; t < still.size(); ++t) {
       const rig::Pose a = *rig::pose_from_commands(plain->frames[t].commands);
@@ -509,7 +509,7 @@ TEST(Retarget, MovingAverageAlignsQuaternionSigns) {
   RetargetOptions opt;
   opt.smoothing = RotationSmoothing::kMovingAverage;
   opt.smoothing_radius = 2;
-  Result<rig::Motion> m = retarget_sequence(rest, frames, 30, opt);
+  Result<motion::Motion> m = retarget_sequence(rest, frames, 30, opt);
   ASSERT_TRUE(m);
   for (std::size_t t = 2; t + 2 < frames.size(); ++t) {
     const rig::Pose p = *rig::pose_from_commands(m->frames[t].commands);

@@ -86,10 +86,10 @@ TEST(Transfer, GeneratedClipIsFollowed) {
   }
   EXPECT_GT(max_drop, 0.1);  // the deepest squat lowers the hips by more than 10 cm
   // The motion file round trips to the same poses, root included.
-  Result<rig::Motion> back = rig::parse_motion_json(rig::motion_to_json(r->motion), "m.json");
+  Result<motion::Motion> back = motion::parse_motion_json(motion::motion_to_json(r->motion), "m.json");
   ASSERT_TRUE(back) << back.status().to_string();
   for (std::size_t k = 0; k < back->frames.size(); ++k) {
-    Result<rig::Pose> p = rig::frame_pose(back->frames[k]);
+    Result<rig::Pose> p = motion::frame_pose(back->frames[k]);
     ASSERT_TRUE(p);
     EXPECT_LT((p->root_translation - r->poses[k].root_translation).norm(), 1e-12);
   }
@@ -197,7 +197,7 @@ TEST(TransferCli, BvhToMotionAndBadInputs) {
                       "--skeletons", dir.file("sk.json")});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.out.find("frames 3"), std::string::npos) << run.out;
-  Result<rig::Motion> m = rig::read_motion_json(dir.file("m.json"));
+  Result<motion::Motion> m = motion::read_motion_json(dir.file("m.json"));
   ASSERT_TRUE(m) << m.status().to_string();
   EXPECT_EQ(m->frames.size(), 3u);
   EXPECT_NEAR(m->fps, 30, 0.01);

@@ -37,14 +37,14 @@
 #include <string_view>
 
 #include "splatrig/core/status.h"
-#include "splatrig/rig/motion.h"
+#include "splatrig/motion/motion.h"
 #include "splatrig/rig/rig_dir.h"
 
 namespace splatrig::handoff {
 
 struct NamedMotion {
   std::string name;  // the animation's name (e.g. the motion file's stem)
-  rig::Motion motion;
+  motion::Motion motion;
 };
 
 // The skin joints' node names, by rig joint id (vrm_bone_name, else joint_name).
@@ -56,7 +56,7 @@ Result<ExportMode> parse_export_mode(std::string_view name);  // usage_error oth
 
 struct ExportOptions {
   ExportMode mode = ExportMode::kSkin;
-  double fps = 0;  // > 0: motions resampled at this rate (rig::resample_motion); 0: own frames
+  double fps = 0;  // > 0: motions resampled at this rate (motion::resample_motion); 0: own frames
 };
 
 // Writes the avatar (rig.avatar, rig.skeleton, rig.binding, rig.weights) and the motions from

@@ -74,7 +74,7 @@
 #include <vector>
 
 #include "splatrig/core/status.h"
-#include "splatrig/rig/motion.h"
+#include "splatrig/motion/motion.h"
 #include "splatrig/rig/pose.h"
 #include "splatrig/rig/skeleton.h"
 
@@ -137,7 +137,7 @@ std::vector<rig::RotationCommand> pose_to_commands(const rig::Pose& pose);
 // frame), smoothing the per-joint local quaternions across frames when options.smoothing says
 // so. usage_error for no frames, fps not finite and > 0, invalid options or a bad frame (the
 // message names the frame). reports: optional, one per frame.
-Result<rig::Motion> retarget_sequence(const rig::Skeleton& rest,
+Result<motion::Motion> retarget_sequence(const rig::Skeleton& rest,
                                       std::span<const ObservedJoints> frames, double fps,
                                       const RetargetOptions& options,
                                       std::vector<RetargetReport>* reports = nullptr);

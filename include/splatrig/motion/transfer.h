@@ -18,7 +18,7 @@
 #include "splatrig/motion/gltf_clip.h"
 #include "splatrig/motion/pose_track.h"
 #include "splatrig/motion/retarget.h"
-#include "splatrig/rig/motion.h"
+#include "splatrig/motion/motion.h"
 #include "splatrig/rig/skeleton.h"
 
 namespace splatrig::motion {
@@ -46,7 +46,7 @@ Result<SourceFrames> frames_from_gltf(const GltfClip& clip, int animation,
                                       double fps);
 
 struct TransferResult {
-  rig::Motion motion;            // times, filled flags and source carried over
+  motion::Motion motion;            // times, filled flags and source carried over
   std::vector<rig::Pose> poses;  // per frame
   BoneAngleStats limb_error;     // all frames pooled: rig limb bones vs the source's
   BoneAngleStats torso_error;    // the same for the torso's bones (torso_angle_errors)

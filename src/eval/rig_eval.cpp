@@ -1,5 +1,5 @@
 // Rig accuracy against ground-truth joints: the reader, the comparison, the JSON report.
-#include "splatrig/autorig/evaluation.h"
+#include "splatrig/eval/rig_eval.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -12,7 +12,7 @@
 // joint_ref: a joint id or name in the rig module's JSON (private to src/rig).
 #include "../rig/json_fields.h"
 
-namespace splatrig::autorig {
+namespace splatrig::eval {
 
 namespace {
 
@@ -260,4 +260,4 @@ std::string evaluation_to_json(const RigEvaluation& eval, const EvaluationSource
   return j.dump(2) + "\n";
 }
 
-}  // namespace splatrig::autorig
+}  // namespace splatrig::eval

@@ -1,12 +1,18 @@
 // motion.json and interpolation between frames.
-#include "splatrig/rig/motion.h"
+#include "splatrig/motion/motion.h"
 
 #include <cmath>
 
-#include "command_json.h"
 #include "splatrig/io/file_bytes.h"
 
-namespace splatrig::rig {
+// Rotation commands in JSON, shared with pose files (private to src/rig).
+#include "../rig/command_json.h"
+
+namespace splatrig::motion {
+
+namespace detail = rig::detail;
+using rig::Pose;
+using rig::RotationCommand;
 
 namespace {
 
@@ -99,7 +105,7 @@ Result<Motion> read_motion_or_pose(const std::string& path) {
     if (!m) return m.status().with_file(path);
     return m;
   }
-  Result<std::vector<RotationCommand>> commands = read_commands_json(path);
+  Result<std::vector<RotationCommand>> commands = rig::read_commands_json(path);
   if (!commands) return commands.status();
   Motion m;
   m.frames.push_back({*commands});
@@ -209,7 +215,7 @@ Result<std::vector<Pose>> interpolate_motion(const Motion& motion, int steps, In
       } else {
         const std::vector<RotationCommand> c =
             interpolate_commands(motion.frames[f].commands, motion.frames[f + 1].commands, t);
-        Result<Pose> p = pose_from_commands(c);
+        Result<Pose> p = rig::pose_from_commands(c);
         if (!p) return p.status();
         p->root_translation = (1 - t) * keys[f].root_translation + t * keys[f + 1].root_translation;
         out.push_back(*p);
@@ -221,7 +227,7 @@ Result<std::vector<Pose>> interpolate_motion(const Motion& motion, int steps, In
 }
 
 Result<Pose> frame_pose(const MotionFrame& frame) {
-  Result<Pose> p = pose_from_commands(frame.commands);
+  Result<Pose> p = rig::pose_from_commands(frame.commands);
   if (!p) return p.status();
   p->root_translation += frame.root_translation;
   return p;
@@ -256,4 +262,4 @@ Result<std::vector<Pose>> resample_motion(const Motion& motion, double out_fps) 
   return out;
 }
 
-}  // namespace splatrig::rig
+}  // namespace splatrig::motion

@@ -1,4 +1,4 @@
-// splatrig/rig/motion.h — motions: frames of rotation commands, motion.json, and interpolation.
+// splatrig/motion/motion.h — motions: frames of rotation commands, motion.json, and interpolation.
 //
 // A frame is a pose given as a list of commands applied to the rest pose (pose.h).
 #pragma once
@@ -11,10 +11,10 @@
 #include "splatrig/core/status.h"
 #include "splatrig/rig/pose.h"
 
-namespace splatrig::rig {
+namespace splatrig::motion {
 
 struct MotionFrame {
-  std::vector<RotationCommand> commands;
+  std::vector<rig::RotationCommand> commands;
   double t_s = -1;      // the frame's time in seconds (>= 0), or -1: frame index / fps
   bool filled = false;  // motion transfer: no person at this frame, interpolated from neighbours
   // Added to the root after the commands (rig-frame metres): motion transfer keeps the feet on
@@ -23,7 +23,7 @@ struct MotionFrame {
 };
 
 // The frame's pose: its commands applied to the rest pose, then its root translation.
-Result<Pose> frame_pose(const MotionFrame& frame);
+Result<rig::Pose> frame_pose(const MotionFrame& frame);
 
 struct Motion {
   double fps = 30;  // > 0, finite
@@ -63,18 +63,18 @@ Result<Interpolation> parse_interpolation(std::string_view name);  // usage_erro
 //   angle 0), then A's unmatched commands going to 0; angle(t) = (1-t) angle_A + t angle_B
 //   (interpolate_commands). The poses at t = 0 are always the frames' own poses.
 // usage_error for steps < 1, no frames, or an invalid command.
-Result<std::vector<Pose>> interpolate_motion(const Motion& motion, int steps,
+Result<std::vector<rig::Pose>> interpolate_motion(const Motion& motion, int steps,
                                              Interpolation mode = Interpolation::kSlerp);
 
 // Poses resampled at out_fps over the motion's time span (frame times, frame_time()): output
 // frame k is at time t0 + k / out_fps, up to the last frame's time, each the slerp of the two
 // frames around it (a time on a frame gives that frame's pose exactly). usage_error for out_fps
 // not in (0, 1000], no frames, or an invalid command.
-Result<std::vector<Pose>> resample_motion(const Motion& motion, double out_fps);
+Result<std::vector<rig::Pose>> resample_motion(const Motion& motion, double out_fps);
 
 // The commands of the angular interpolation between two frames at t (exposed for tests and for
 // writing interpolated command lists).
-std::vector<RotationCommand> interpolate_commands(std::span<const RotationCommand> a,
-                                                  std::span<const RotationCommand> b, double t);
+std::vector<rig::RotationCommand> interpolate_commands(std::span<const rig::RotationCommand> a,
+                                                  std::span<const rig::RotationCommand> b, double t);
 
-}  // namespace splatrig::rig
+}  // namespace splatrig::motion

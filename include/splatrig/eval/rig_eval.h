@@ -1,4 +1,4 @@
-// splatrig/autorig/evaluation.h — rig accuracy against ground-truth joints.
+// splatrig/eval/rig_eval.h — rig accuracy against ground-truth joints.
 //
 // A rig directory holds its skeleton in the rig frame and `alignment`, the similarity that maps
 // the input avatar file's frame to the rig frame (x_rig = s R x_file + t). Ground-truth joints
@@ -21,7 +21,7 @@
 #include "splatrig/core/transform.h"
 #include "splatrig/rig/skeleton.h"
 
-namespace splatrig::autorig {
+namespace splatrig::eval {
 
 // Ground-truth joint positions, any subset of MediaPipe's 33, in the input file's frame.
 struct GroundTruthJoints {
@@ -102,4 +102,4 @@ struct EvaluationSources {
 // max_joint is null in a group with no joints.
 std::string evaluation_to_json(const RigEvaluation& eval, const EvaluationSources& sources = {});
 
-}  // namespace splatrig::autorig
+}  // namespace splatrig::eval

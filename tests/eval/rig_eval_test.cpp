@@ -1,7 +1,7 @@
 // Rig evaluation against ground truth: both ground-truth JSON forms (partial gt.json, skeleton
 // JSON), bad inputs naming the file and field, exact errors through a non-trivial similarity,
 // group membership and summaries, the JSON report, and `splatrig eval` end to end.
-#include "splatrig/autorig/evaluation.h"
+#include "splatrig/eval/rig_eval.h"
 
 #include <gtest/gtest.h>
 
@@ -22,10 +22,10 @@
 namespace splatrig {
 namespace {
 
-using autorig::ErrorSummary;
-using autorig::GroundTruthJoints;
-using autorig::JointGroup;
-using autorig::RigEvaluation;
+using eval::ErrorSummary;
+using eval::GroundTruthJoints;
+using eval::JointGroup;
+using eval::RigEvaluation;
 using testing::count_lines;
 using testing::run_cli;
 using testing::TempDir;
@@ -61,7 +61,7 @@ rig::Skeleton rig_skeleton_of(const GroundTruthJoints& gt, const Similarity& fil
 }
 
 Status parse_error_of(const std::string& text) {
-  return autorig::parse_ground_truth_joints(text, "bad.json").status();
+  return eval::parse_ground_truth_joints(text, "bad.json").status();
 }
 
 // ---- reading ----
@@ -74,7 +74,7 @@ TEST(GroundTruthRead, PartialGtJsonForm) {
       "27": {"position": [0.1, 0.05, -0.03]},
       "right_wrist": {"position": [-0.5, 1.0, 0.25]}
     }})";
-  Result<GroundTruthJoints> gt = autorig::parse_ground_truth_joints(text, "gt.json");
+  Result<GroundTruthJoints> gt = eval::parse_ground_truth_joints(text, "gt.json");
   ASSERT_TRUE(gt.is_ok()) << gt.status().to_string();
   EXPECT_EQ(gt->units, "m");
   EXPECT_EQ(gt->count(), 3);
@@ -90,7 +90,7 @@ TEST(GroundTruthRead, SkeletonJsonFormRoundTrips) {
   rig::Skeleton s = rig_skeleton_of(truth, Similarity{});
   TempDir tmp;
   ASSERT_TRUE(rig::write_skeleton_json(s, tmp.file("s.json")).is_ok());
-  Result<GroundTruthJoints> gt = autorig::read_ground_truth_joints(tmp.file("s.json"));
+  Result<GroundTruthJoints> gt = eval::read_ground_truth_joints(tmp.file("s.json"));
   ASSERT_TRUE(gt.is_ok()) << gt.status().to_string();
   EXPECT_EQ(gt->units, "m");
   EXPECT_EQ(gt->count(), 33);
@@ -102,7 +102,7 @@ TEST(GroundTruthRead, PartialArrayFormAndOtherUnits) {
     {"id": 3, "name": "left_eye_outer", "position": [1, 2, 3]},
     {"name": "left_knee", "position": [4, 5, 6]},
     {"id": "right_heel", "position": [7, 8, 9]}]})";
-  Result<GroundTruthJoints> gt = autorig::parse_ground_truth_joints(text, "s.json");
+  Result<GroundTruthJoints> gt = eval::parse_ground_truth_joints(text, "s.json");
   ASSERT_TRUE(gt.is_ok()) << gt.status().to_string();
   EXPECT_EQ(gt->units, "mm");
   EXPECT_EQ(gt->count(), 3);
@@ -172,20 +172,20 @@ TEST(GroundTruthRead, EveryTruncationIsRejected) {
   const std::string text =
       R"({"units": "m", "joints": {"11": {"name": "left_shoulder", "position": [0.5, 1.25, -2]},)"
       R"( "12": {"position": [1e-3, 2, 3]}}})";
-  ASSERT_TRUE(autorig::parse_ground_truth_joints(text, "t.json").is_ok());
+  ASSERT_TRUE(eval::parse_ground_truth_joints(text, "t.json").is_ok());
   for (std::size_t n = 0; n < text.size(); ++n)
-    EXPECT_EQ(autorig::parse_ground_truth_joints(text.substr(0, n), "t.json").status().code(),
+    EXPECT_EQ(eval::parse_ground_truth_joints(text.substr(0, n), "t.json").status().code(),
               ErrorCode::kBadFormat)
         << n;
 }
 
 TEST(GroundTruthRead, MissingFileIsUnreadable) {
   TempDir tmp;
-  const Status s = autorig::read_ground_truth_joints(tmp.file("none.json")).status();
+  const Status s = eval::read_ground_truth_joints(tmp.file("none.json")).status();
   EXPECT_EQ(s.code(), ErrorCode::kUnreadable);
   EXPECT_NE(s.to_string().find("none.json"), std::string::npos) << s.to_string();
   write_text(tmp.file("bad.json"), R"({"joints": {"11": {"position": [0, 0]}}})");
-  const Status b = autorig::read_ground_truth_joints(tmp.file("bad.json")).status();
+  const Status b = eval::read_ground_truth_joints(tmp.file("bad.json")).status();
   EXPECT_EQ(b.code(), ErrorCode::kBadFormat);
   EXPECT_NE(b.to_string().find(tmp.file("bad.json")), std::string::npos) << b.to_string();
 }
@@ -197,7 +197,7 @@ TEST(GroundTruthRead, EverySharedGtJsonReads) {
   for (const auto& dir : std::filesystem::directory_iterator(avatars)) {
     const std::filesystem::path gt_path = dir.path() / "gt.json";
     if (!std::filesystem::exists(gt_path)) continue;
-    Result<GroundTruthJoints> gt = autorig::read_ground_truth_joints(gt_path.string());
+    Result<GroundTruthJoints> gt = eval::read_ground_truth_joints(gt_path.string());
     ASSERT_TRUE(gt.is_ok()) << gt.status().to_string();
     EXPECT_EQ(gt->units, "m") << gt_path;
     EXPECT_GE(gt->count(), 16) << gt_path;
@@ -219,12 +219,12 @@ TEST(GroundTruthRead, EverySharedGtJsonReads) {
 // ---- evaluation ----
 
 TEST(JointGroups, Membership) {
-  for (int j = 0; j <= 10; ++j) EXPECT_EQ(autorig::joint_group(j), JointGroup::kFace) << j;
-  for (int j = 11; j <= 16; ++j) EXPECT_EQ(autorig::joint_group(j), JointGroup::kCore) << j;
-  for (int j = 17; j <= 22; ++j) EXPECT_EQ(autorig::joint_group(j), JointGroup::kHands) << j;
-  for (int j = 23; j <= 26; ++j) EXPECT_EQ(autorig::joint_group(j), JointGroup::kCore) << j;
-  for (int j = 27; j <= 32; ++j) EXPECT_EQ(autorig::joint_group(j), JointGroup::kExtremities) << j;
-  EXPECT_STREQ(autorig::joint_group_name(JointGroup::kExtremities), "extremities");
+  for (int j = 0; j <= 10; ++j) EXPECT_EQ(eval::joint_group(j), JointGroup::kFace) << j;
+  for (int j = 11; j <= 16; ++j) EXPECT_EQ(eval::joint_group(j), JointGroup::kCore) << j;
+  for (int j = 17; j <= 22; ++j) EXPECT_EQ(eval::joint_group(j), JointGroup::kHands) << j;
+  for (int j = 23; j <= 26; ++j) EXPECT_EQ(eval::joint_group(j), JointGroup::kCore) << j;
+  for (int j = 27; j <= 32; ++j) EXPECT_EQ(eval::joint_group(j), JointGroup::kExtremities) << j;
+  EXPECT_STREQ(eval::joint_group_name(JointGroup::kExtremities), "extremities");
 }
 
 TEST(EvaluateRig, ExactErrorsThroughASimilarity) {
@@ -242,11 +242,11 @@ TEST(EvaluateRig, ExactErrorsThroughASimilarity) {
     s.position[j] += d;
     expected[j] = d.norm() / xf.scale;
   }
-  Result<RigEvaluation> e = autorig::evaluate_rig(s, xf, truth);
+  Result<RigEvaluation> e = eval::evaluate_rig(s, xf, truth);
   ASSERT_TRUE(e.is_ok()) << e.status().to_string();
   ASSERT_EQ(e->joints.size(), 33u);
   for (int j = 0; j < 33; ++j) {
-    const autorig::JointError& je = e->joints[j];
+    const eval::JointError& je = e->joints[j];
     EXPECT_EQ(je.joint, j);
     EXPECT_NEAR(je.error, expected[j], 1e-12) << j;
     EXPECT_EQ(je.truth, *truth.position[j]);
@@ -282,7 +282,7 @@ TEST(EvaluateRig, OnlyPresentJointsAreCompared) {
   rig::Skeleton s = rig_skeleton_of(synthetic_truth(), xf);
   s.position[5] += Eigen::Vector3d(1, 1, 1);  // not in the truth: must not count
   s.position[26] += Eigen::Vector3d(0, 0.017, 0);
-  Result<RigEvaluation> e = autorig::evaluate_rig(s, xf, truth);
+  Result<RigEvaluation> e = eval::evaluate_rig(s, xf, truth);
   ASSERT_TRUE(e.is_ok()) << e.status().to_string();
   ASSERT_EQ(e->joints.size(), 16u);
   for (std::size_t i = 1; i < e->joints.size(); ++i)
@@ -304,7 +304,7 @@ TEST(EvaluateRig, OnlyPresentJointsAreCompared) {
 TEST(EvaluateRig, TiesGoToTheLowestId) {
   const GroundTruthJoints truth = synthetic_truth();
   const rig::Skeleton s = rig_skeleton_of(truth, Similarity{});
-  Result<RigEvaluation> e = autorig::evaluate_rig(s, Similarity{}, truth);
+  Result<RigEvaluation> e = eval::evaluate_rig(s, Similarity{}, truth);
   ASSERT_TRUE(e.is_ok());
   EXPECT_EQ(e->all.max, 0.0);
   EXPECT_EQ(e->all.max_joint, 0);
@@ -323,15 +323,15 @@ TEST(EvaluateRig, RejectsInvalidArguments) {
   Similarity nan_t;
   nan_t.translation.x() = std::numeric_limits<double>::quiet_NaN();
   for (const Similarity& bad : {zero_scale, reflection, nan_t}) {
-    const Status st = autorig::evaluate_rig(s, bad, truth).status();
+    const Status st = eval::evaluate_rig(s, bad, truth).status();
     EXPECT_EQ(st.code(), ErrorCode::kUsage);
     EXPECT_NE(st.message().find("alignment"), std::string::npos) << st.message();
   }
-  EXPECT_EQ(autorig::evaluate_rig(s, Similarity{}, GroundTruthJoints{}).status().code(),
+  EXPECT_EQ(eval::evaluate_rig(s, Similarity{}, GroundTruthJoints{}).status().code(),
             ErrorCode::kUsage);
   rig::Skeleton inf = s;
   inf.position[3].y() = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(autorig::evaluate_rig(inf, Similarity{}, truth).status().code(), ErrorCode::kUsage);
+  EXPECT_EQ(eval::evaluate_rig(inf, Similarity{}, truth).status().code(), ErrorCode::kUsage);
 }
 
 TEST(EvaluationJson, FieldsAndUnits) {
@@ -340,9 +340,9 @@ TEST(EvaluationJson, FieldsAndUnits) {
   const Similarity xf = skew_similarity();
   rig::Skeleton s = rig_skeleton_of(truth, xf);
   s.position[13] += Eigen::Vector3d(0.034, 0, 0);
-  Result<RigEvaluation> e = autorig::evaluate_rig(s, xf, truth);
+  Result<RigEvaluation> e = eval::evaluate_rig(s, xf, truth);
   ASSERT_TRUE(e.is_ok());
-  const nlohmann::json j = nlohmann::json::parse(autorig::evaluation_to_json(*e, {"RIG", "gt.json"}));
+  const nlohmann::json j = nlohmann::json::parse(eval::evaluation_to_json(*e, {"RIG", "gt.json"}));
   EXPECT_EQ(j["format"], "splatrig.eval/1");
   EXPECT_EQ(j["rig"], "RIG");
   EXPECT_EQ(j["ground_truth"], "gt.json");
@@ -350,10 +350,10 @@ TEST(EvaluationJson, FieldsAndUnits) {
   ASSERT_EQ(j["joints"].size(), e->joints.size());
   for (std::size_t i = 0; i < e->joints.size(); ++i) {
     const auto& r = j["joints"][i];
-    const autorig::JointError& je = e->joints[i];
+    const eval::JointError& je = e->joints[i];
     EXPECT_EQ(r["id"], je.joint);
     EXPECT_EQ(r["name"], rig::joint_name(je.joint));
-    EXPECT_EQ(r["group"], autorig::joint_group_name(autorig::joint_group(je.joint)));
+    EXPECT_EQ(r["group"], eval::joint_group_name(eval::joint_group(je.joint)));
     EXPECT_EQ(r["error"].get<double>(), je.error);
     EXPECT_EQ(r["error_cm"].get<double>(), 100.0 * je.error);
     for (int k = 0; k < 3; ++k) {
@@ -374,7 +374,7 @@ TEST(EvaluationJson, FieldsAndUnits) {
     EXPECT_TRUE(j["groups"].contains(g)) << g;
 
   e->units = "mm";
-  const nlohmann::json mm = nlohmann::json::parse(autorig::evaluation_to_json(*e));
+  const nlohmann::json mm = nlohmann::json::parse(eval::evaluation_to_json(*e));
   EXPECT_EQ(mm["units"], "mm");
   EXPECT_FALSE(mm.contains("rig"));
   EXPECT_FALSE(mm["joints"][0].contains("error_cm"));

@@ -1,15 +1,17 @@
 // motion.json round trips and errors, and interpolation (slerp and the paper's angular).
-#include "splatrig/rig/motion.h"
+#include "splatrig/motion/motion.h"
 
 #include <gtest/gtest.h>
 
 #include <numbers>
 
-#include "stick_figure.h"
+#include "../rig/stick_figure.h"
 #include "test_support.h"
 
-namespace splatrig::rig {
+namespace splatrig::motion {
 namespace {
+
+using namespace splatrig::rig;  // poses, commands and joints of the rig
 
 using splatrig::testing::TempDir;
 
@@ -129,10 +131,12 @@ TEST(Interpolation, AngularMatchesCommandsByJointAndAxis) {
 }
 
 }  // namespace
-}  // namespace splatrig::rig
+}  // namespace splatrig::motion
 
-namespace splatrig::rig {
+namespace splatrig::motion {
 namespace {
+
+using namespace splatrig::rig;  // poses, commands and joints of the rig
 
 // Timed motions (motion transfer): "t", "filled" and "source" round trip; times must rise.
 TEST(MotionJson, TimedFramesRoundTripAndTimesMustRise) {
@@ -187,4 +191,4 @@ TEST(MotionResample, SlerpsAtTheOutputTimes) {
 }
 
 }  // namespace
-}  // namespace splatrig::rig
+}  // namespace splatrig::motion
