@@ -10,6 +10,7 @@
 
 namespace {
 
+namespace motion = splatrig::motion;
 namespace rig = splatrig::rig;
 
 // A vector axis is normalised on every parse (an ulp or two of drift); the rest is exact.
@@ -43,7 +44,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     commands += a.size();
   }
   if (r->frames.size() > 16 || commands > 256) return 0;  // keep each run fast
-  for (motion::Interpolation mode : {motion::Interpolation::kSlerp, motion::Interpolation::kAngular}) {
+  for (motion::Interpolation mode :
+       {motion::Interpolation::kSlerp, motion::Interpolation::kAngular}) {
     auto poses = motion::interpolate_motion(*r, 3, mode);
     if (!poses || poses->size() != (r->frames.size() - 1) * 3 + 1) __builtin_trap();
     for (const rig::Pose& p : *poses)

@@ -138,8 +138,9 @@ int run_animate(const AnimateArgs& a) {
   if (resample && !(fps > 0 && fps <= 1000))
     return report(usage_error("the motion's fps " + std::to_string(motion->fps) +
                               " is outside (0, 1000]; give --fps"));
-  Result<std::vector<rig::Pose>> poses = resample ? motion::resample_motion(*motion, fps)
-                                                  : motion::interpolate_motion(*motion, steps, *mode);
+  Result<std::vector<rig::Pose>> poses =
+      resample ? motion::resample_motion(*motion, fps)
+               : motion::interpolate_motion(*motion, steps, *mode);
   if (!poses) return report(poses.status());
   if (!(fps > 0) || fps > 1000 || !std::isfinite(fps))
     return report(usage_error("the frame rate (motion fps " + std::to_string(motion->fps) +

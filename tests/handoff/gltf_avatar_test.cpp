@@ -308,7 +308,8 @@ TEST(GltfAvatar, TransferTakesTheExportBackOntoTheRig) {
   for (std::size_t f = 0; f < back->frames.size(); ++f) {
     const rig::PosedSkeleton a =
         rig::forward_kinematics(rest, *motion::frame_pose(fx.motion.frames[f]));
-    const rig::PosedSkeleton b = rig::forward_kinematics(rest, *motion::frame_pose(back->frames[f]));
+    const rig::PosedSkeleton b =
+        rig::forward_kinematics(rest, *motion::frame_pose(back->frames[f]));
     for (const int j : {11, 13, 15, 12, 14, 16, 23, 25, 27, 24, 26, 28, rig::kChest, rig::kNeck,
                         rig::kHeadJoint}) {
       const auto rel = [&](const rig::PosedSkeleton& p) -> Eigen::Vector3d {

@@ -86,7 +86,8 @@ TEST(Transfer, GeneratedClipIsFollowed) {
   }
   EXPECT_GT(max_drop, 0.1);  // the deepest squat lowers the hips by more than 10 cm
   // The motion file round trips to the same poses, root included.
-  Result<motion::Motion> back = motion::parse_motion_json(motion::motion_to_json(r->motion), "m.json");
+  Result<motion::Motion> back =
+      motion::parse_motion_json(motion::motion_to_json(r->motion), "m.json");
   ASSERT_TRUE(back) << back.status().to_string();
   for (std::size_t k = 0; k < back->frames.size(); ++k) {
     Result<rig::Pose> p = motion::frame_pose(back->frames[k]);

@@ -1,4 +1,4 @@
-// splatrig/motion/motion.h — motions: frames of rotation commands, motion.json, and interpolation.
+// splatrig/motion/motion.h — motions: frames of rotation commands, motion.json, interpolation.
 //
 // A frame is a pose given as a list of commands applied to the rest pose (pose.h).
 #pragma once
@@ -75,6 +75,7 @@ Result<std::vector<rig::Pose>> resample_motion(const Motion& motion, double out_
 // The commands of the angular interpolation between two frames at t (exposed for tests and for
 // writing interpolated command lists).
 std::vector<rig::RotationCommand> interpolate_commands(std::span<const rig::RotationCommand> a,
-                                                  std::span<const rig::RotationCommand> b, double t);
+                                                       std::span<const rig::RotationCommand> b,
+                                                       double t);
 
 }  // namespace splatrig::motion
