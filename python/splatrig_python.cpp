@@ -349,7 +349,7 @@ cloud, and they keep it alive. Operations that make a new cloud (read, pose) ret
         "'axis': 'x' or [x, y, z], 'angle': degrees} (rig frame). skinning: 'hard', 'lbs' or "
         "'dqs' (a rig without weights is posed hard).")
       .def("write", [](const Rig& r, const std::filesystem::path& dir) {
-          check(nogil([&] { return rig::write_rig_dir(*r.data, dir.string()); }));
+          check(nogil([&] { return rig::write_rig_dir_atomic(*r.data, dir.string()); }));
         }, py::arg("dir"), "Writes the rig directory (rig.json last), as `splatrig bind` does.");
   m.def("read_rig", [](const std::filesystem::path& dir) {
           Rig r;

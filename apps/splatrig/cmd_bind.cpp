@@ -144,7 +144,7 @@ int run_bind(const BindArgs& a) {
       binding_pictures(r, "", a.seg_size, a.threads);
   if (!views) return report(views.status());
   for (auto& v : *views) images->push_back(std::move(v));
-  if (Status s = write_rig_dir_all_or_nothing(r, a.output, *images); !s) return report(s);
+  if (Status s = rig::write_rig_dir_atomic(r, a.output, *images); !s) return report(s);
   if (a.json)
     std::printf(
         "%s\n",

@@ -17,6 +17,7 @@
 #include "splatrig/io/file_bytes.h"
 #include "splatrig/io/image.h"
 #include "splatrig/io/video_reader.h"
+#include "splatrig/pose/landmark_json.h"
 #include "splatrig/pose/pose_compare.h"
 #include "splatrig/pose/pose_estimator.h"
 #include "splatrig/pose/pose_overlay.h"
@@ -34,32 +35,6 @@ struct DetectArgs {
   std::int64_t max_frames = 0;  // 0: all
   double fps = 0;
 };
-
-
-ordered_json landmarks_json(const std::array<pose::Landmark, pose::kPoseLandmarkCount>& lms) {
-  ordered_json a = ordered_json::array();
-  for (const auto& l : lms)
-    a.push_back({{"x", l.x}, {"y", l.y}, {"z", l.z}, {"visibility", l.visibility}});
-  return a;
-}
-
-ordered_json pose_json(const pose::PoseResult& p) {
-  ordered_json j;
-  j["detected"] = p.detected;
-  j["ranDetector"] = p.ran_detector;
-  if (p.ran_detector && p.detected) j["detectionScore"] = p.detection_score;
-  j["poseFlag"] = p.pose_flag;
-  if (p.detected) {
-    j["roi"] = {{"xCenter", p.roi.x_center},
-                {"yCenter", p.roi.y_center},
-                {"width", p.roi.width},
-                {"height", p.roi.height},
-                {"rotation", p.roi.rotation}};
-    j["poseLandmarks"] = landmarks_json(p.landmarks);
-    j["poseWorldLandmarks"] = landmarks_json(p.world);
-  }
-  return j;
-}
 
 // Compares each result with the reference run for the model; prints a table on stdout.
 // Returns false when a row is outside the bounds or differs in detection, or when no input had a
@@ -188,7 +163,7 @@ int run_detect(const DetectArgs& a) {
   if (!est) return report(est.status());
 
   ordered_json out;
-  out["format"] = "splatrig.landmarks/1";
+  out["format"] = pose::kLandmarksFormat;
   out["model"] = a.model;
   out["modelComplexity"] = pose::model_complexity(kind);
   out["backend"] = pose::backend_name((*est)->backend());
@@ -213,7 +188,7 @@ int run_detect(const DetectArgs& a) {
       j["image"] = path;
       j["width"] = image->width;
       j["height"] = image->height;
-      j.update(pose_json(*p));
+      j.update(pose::pose_result_json(*p));
       results.push_back(std::move(j));
       if (comparison) comparison->add(path, -1, *p);
       if (!a.overlay_dir.empty()) {
@@ -263,7 +238,7 @@ int run_detect(const DetectArgs& a) {
       ordered_json j;
       j["frame"] = f.index;
       j["timestamp_ms"] = static_cast<double>(us) / 1000.0;
-      j.update(pose_json(*p));
+      j.update(pose::pose_result_json(*p));
       frames.push_back(std::move(j));
       if (comparison) comparison->add({}, static_cast<int>(f.index), *p);
       if (!a.overlay_dir.empty()) {

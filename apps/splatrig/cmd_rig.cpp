@@ -118,7 +118,7 @@ int run_rig(const RigArgs& a) {
   Result<bool> contact_aware = parse_binding_option(a.binding);
   if (!contact_aware) return report(contact_aware.status());
   o.contact_binding = *contact_aware;
-  if (Status s = check_rig_output(a.output); !s) return report(s);
+  if (Status s = rig::check_rig_dir_output(a.output); !s) return report(s);
   Result<std::vector<rig::Attachment>> attachments = parse_attachments(a.attach);
   if (!attachments) return report(attachments.status());
 
@@ -173,7 +173,7 @@ int run_rig(const RigArgs& a) {
       images->emplace_back("segmentation.png", img);
       break;
     }
-  if (Status s = write_rig_dir_all_or_nothing(r->rig, a.output, *images, texts); !s)
+  if (Status s = rig::write_rig_dir_atomic(r->rig, a.output, *images, texts); !s)
     return report(s);
   if (a.json)
     std::printf("%s\n", autorig::report_json(*r, a.avatar).c_str());

@@ -56,17 +56,6 @@ class OutputGuard {
   bool keep_ = false;
 };
 
-// Writes a rig directory all or nothing: the rig files (rig_dir.h) plus the `extra` images
-// (file name → image, e.g. segmentation.png or report/view_00.png) and `texts` (file name →
-// contents, e.g. report/report.html) go to a hidden temporary directory next to `dir`,
-// which then becomes `dir` (a rename) or, when `dir` already holds a rig (has rig.json) or is
-// empty, has its files moved into `dir` one by one, rig.json last. kUsage when `dir` exists and is
-// a file or a non-empty directory that is not a rig; kWriteFailed naming the file otherwise.
-Status write_rig_dir_all_or_nothing(
-    const rig::RigData& rig, const std::string& dir,
-    const std::vector<std::pair<std::string, io::Image>>& extra,
-    const std::vector<std::pair<std::string, std::string>>& texts = {});
-
 // --weights hard|smooth: with smooth, rig::add_smooth_weights(); hard leaves rig.weights empty. kUsage for another word.
 Status add_skin_weights(rig::RigData& rig, const std::string& weights_option, int threads);
 
@@ -84,9 +73,6 @@ Result<std::vector<std::pair<std::string, io::Image>>> weight_pictures(const rig
 Result<std::vector<std::pair<std::string, io::Image>>> binding_pictures(const rig::RigData& rig,
                                                                         const std::string& prefix,
                                                                         int height, int threads);
-
-// kUsage unless dir_text can take a rig: missing, empty, or an existing rig (has rig.json).
-Status check_rig_output(const std::string& dir_text);
 
 // `video` (any channels, scaled to height h) on the left, `avatar` (RGB, at most h rows) on the
 // right: transfer's source frame next to the avatar, pose's hard binding next to skinning.

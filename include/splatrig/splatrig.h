@@ -44,6 +44,7 @@
 #include "splatrig/render/camera.h"
 #include "splatrig/render/renderer.h"
 #include "splatrig/pose/float16.h"
+#include "splatrig/pose/landmark_json.h"
 #include "splatrig/pose/model_files.h"
 #include "splatrig/pose/network.h"
 #include "splatrig/pose/one_euro_filter.h"

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "splatrig/core/sh.h"
+#include "splatrig/io/file_bytes.h"
 #include "splatrig/io/splat_file.h"
 #include "stick_figure.h"
 #include "test_support.h"
@@ -50,6 +51,46 @@ TEST(RigDir, RoundTrip) {
   EXPECT_EQ(back->skeleton.position, rig.skeleton.position);
   EXPECT_EQ(back->alignment.scale, 1.25);
   EXPECT_EQ(back->alignment.translation, rig.alignment.translation);
+}
+
+// All or nothing: a new directory appears whole; an existing rig is replaced, its old report and
+// weights going; a directory that is not a rig is refused untouched; a failed write leaves no
+// temporary directory.
+TEST(RigDir, AtomicWriteReplacesRigsOnly) {
+  const TempDir dir;
+  RigData rig = sample_rig();
+  const std::string d = dir.file("RIG/");
+  io::Image picture;
+  picture.width = picture.height = 2;
+  picture.channels = 3;
+  picture.pixels.assign(12, 200);
+  ASSERT_TRUE(write_rig_dir_atomic(rig, d, {{"report/view.png", picture}}, {{"notes.txt", "a"}})
+                  .is_ok());
+  EXPECT_TRUE(std::filesystem::exists(dir.file("RIG/report/view.png")));
+  ASSERT_TRUE(read_rig_dir(d).is_ok());
+  ASSERT_TRUE(io::write_text_file_atomic(dir.file("RIG/weights.bin"), "stale").is_ok());
+  ASSERT_TRUE(io::write_text_file_atomic(dir.file("RIG/report/old.png"), "stale").is_ok());
+  rig.alignment.scale = 2;
+  ASSERT_TRUE(write_rig_dir_atomic(rig, d, {{"report/view.png", picture}}).is_ok());
+  EXPECT_FALSE(std::filesystem::exists(dir.file("RIG/weights.bin")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("RIG/report/old.png")));
+  EXPECT_EQ(read_rig_dir(d)->alignment.scale, 2);
+
+  std::filesystem::create_directory(dir.file("mine"));
+  ASSERT_TRUE(io::write_text_file_atomic(dir.file("mine/keep.txt"), "keep me").is_ok());
+  const Status refused = write_rig_dir_atomic(rig, dir.file("mine"));
+  EXPECT_EQ(refused.code(), ErrorCode::kUsage);
+  EXPECT_NE(refused.message().find("not a rig directory"), std::string::npos) << refused.message();
+  EXPECT_TRUE(check_rig_dir_output(dir.file("new")).is_ok());
+  EXPECT_EQ(check_rig_dir_output(dir.file("mine/keep.txt")).code(), ErrorCode::kUsage);
+
+  RigData bad = rig;
+  bad.binding.bone.pop_back();  // sizes disagree
+  EXPECT_FALSE(write_rig_dir_atomic(bad, dir.file("other")).is_ok());
+  std::set<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+    names.insert(e.path().filename().string());
+  EXPECT_EQ(names, (std::set<std::string>{"RIG", "mine"}));
 }
 
 TEST(RigDir, MissingAndMismatchedFilesAreNamed) {

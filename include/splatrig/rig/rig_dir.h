@@ -14,11 +14,13 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "splatrig/core/gaussian_cloud.h"
 #include "splatrig/core/status.h"
 #include "splatrig/core/transform.h"
+#include "splatrig/io/image.h"
 #include "splatrig/rig/attachment.h"
 #include "splatrig/rig/binding.h"
 #include "splatrig/rig/skeleton.h"
@@ -52,6 +54,21 @@ Status write_rig_dir(const RigData& rig, const std::string& dir);
 // readable (kUnreadable naming it), the binding's Gaussian count against the avatar's and
 // rig.json's, bone set and bone count against rig.json. kBadFormat naming the file.
 Result<RigData> read_rig_dir(const std::string& dir);
+
+// kUsage naming dir unless it can take a rig: missing, empty, or an existing rig (has rig.json).
+// "out/rig/" names the same directory as "out/rig".
+Status check_rig_dir_output(const std::string& dir);
+
+// Writes a rig directory all or nothing: the rig files (write_rig_dir) plus the `images` (file
+// name -> image, e.g. segmentation.png or report/view_00.png) and `texts` (file name -> contents,
+// e.g. report/report.html) go to a hidden temporary directory next to `dir`, which then becomes
+// `dir` (a rename) or, when `dir` already holds a rig or is empty, has its files moved into `dir`
+// one by one, rig.json last (an old weights.bin the new rig lacks is removed, and an old report/
+// when the new rig brings one). Errors: check_rig_dir_output's; kWriteFailed naming the file. A
+// failure leaves no temporary directory behind.
+Status write_rig_dir_atomic(const RigData& rig, const std::string& dir,
+                            const std::vector<std::pair<std::string, io::Image>>& images = {},
+                            const std::vector<std::pair<std::string, std::string>>& texts = {});
 
 // A distinct colour per bone (sRGB in [0,1], well-spread hues, deterministic), grey for unbound.
 std::array<float, 3> bone_colour(std::uint32_t bone);
