@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,8 +17,9 @@
 #include "rig_common.h"
 #include "splatrig/io/image.h"
 #include "splatrig/io/splat_sequence.h"
-#include "splatrig/render/renderer.h"
+#include "splatrig/motion/animation.h"
 #include "splatrig/motion/motion.h"
+#include "splatrig/render/renderer.h"
 #include "splatrig/rig/pose.h"
 #include "splatrig/rig/rig_dir.h"
 
@@ -45,26 +47,18 @@ Result<motion::Interpolation> parse_interp(const std::string& text) {
   return m;
 }
 
-// Poses the rig at each pose in turn (hard binding when asked or when the rig has no smooth
-// weights) and hands the posed cloud to `sink`, with a progress bar; the first error stops it.
-template <class Sink>
+// motion::pose_frames with a progress bar.
 Status pose_each(const rig::RigData& r, const std::vector<rig::Pose>& poses, rig::Skinning skin,
-                 int threads, const Sink& sink) {
-  const rig::Skinning used = r.weights ? skin : rig::Skinning::kHard;
-  const auto rest = rig::rig_joint_positions(r.skeleton);
-  GaussianCloud posed;
+                 int threads, const std::function<Status(const GaussianCloud&)>& sink) {
   ProgressBar progress("animate", static_cast<std::int64_t>(poses.size()));
-  for (const rig::Pose& pose : poses) {
-    Status s = rig::pose_avatar(r, rest, pose, used, threads, posed);
-    if (s) s = sink(posed);
-    if (!s) {
-      progress.stop();
-      return s;
-    }
-    progress.advance();
-  }
+  const Status s =
+      motion::pose_frames(r, poses, skin, threads, [&](std::size_t, const GaussianCloud& posed) {
+        Status done = sink(posed);
+        if (done) progress.advance();
+        return done;
+      });
   progress.stop();
-  return Status::ok();
+  return s;
 }
 
 // --ply / --spz / --sog: every pose written as a splat file into the -o directory, nothing
@@ -130,32 +124,22 @@ int run_animate(const AnimateArgs& a) {
   if (!motion) return report(motion.status());
   // A timed motion (motion transfer: every frame has "t") is resampled on quaternions at the
   // output rate; key frames get --steps interpolated poses between them.
-  bool timed = true;
-  for (const motion::MotionFrame& f : motion->frames) timed = timed && f.t_s >= 0;
-  const bool resample = timed && a.steps == 0;
-  const int steps = a.steps > 0 ? a.steps : 10;
-  const double fps = a.fps > 0 ? a.fps : resample ? motion->fps : motion->fps * steps;
-  if (resample && !(fps > 0 && fps <= 1000))
-    return report(usage_error("the motion's fps " + std::to_string(motion->fps) +
-                              " is outside (0, 1000]; give --fps"));
-  Result<std::vector<rig::Pose>> poses =
-      resample ? motion::resample_motion(*motion, fps)
-               : motion::interpolate_motion(*motion, steps, *mode);
-  if (!poses) return report(poses.status());
-  if (!(fps > 0) || fps > 1000 || !std::isfinite(fps))
-    return report(usage_error("the frame rate (motion fps " + std::to_string(motion->fps) +
-                              " x --steps " + std::to_string(steps) +
-                              ") is outside (0, 1000]; give --fps"));
+  Result<motion::AnimationFrames> played = motion::animation_frames(*motion, a.steps, *mode, a.fps);
+  if (!played) return report(played.status());
+  std::vector<rig::Pose>& poses = played->poses;
+  const double fps = played->fps;
+  const bool resample = played->resampled;
+  const int steps = played->steps;
   // --frames: this shard poses and writes only its span of the run's frames; every frame is a
   // pose from rest, so nothing before the span needs computing.
-  const std::int64_t total = static_cast<std::int64_t>(poses->size());
+  const std::int64_t total = static_cast<std::int64_t>(poses.size());
   Result<FrameSpan> span = select_frames(selection, total);
   if (!span) return report(span.status());
   if (selection.given)
-    *poses = std::vector<rig::Pose>(poses->begin() + span->first, poses->begin() + span->end);
+    poses = std::vector<rig::Pose>(poses.begin() + span->first, poses.begin() + span->end);
 
   if (a.sequence())
-    return write_splat_sequence(a, *r, *poses, *skin, fps, selection.given, *span, total);
+    return write_splat_sequence(a, *r, poses, *skin, fps, selection.given, *span, total);
 
   // Writers first, so an unwritable output fails before any rendering; an unfinished writer
   // removes its temporary output, so a failure leaves nothing.
@@ -180,19 +164,18 @@ int run_animate(const AnimateArgs& a) {
   if (hard)
     if (Result<std::vector<std::uint32_t>> order = rig::sort_by_bone(r->avatar, r->binding); !order)
       return report(order.status());
-  const render::Camera camera = rest_camera(r->avatar, width, height, a.yaw);
+  const render::Camera camera = motion::animation_camera(r->avatar, width, height, a.yaw);
   const auto start = std::chrono::steady_clock::now();
-  render::Renderer renderer;
-  render::Frame frame;
-  const Status posed_all = pose_each(*r, *poses, hard ? rig::Skinning::kHard : *skin,
-                                     a.settings.threads, [&](const GaussianCloud& posed) {
-                                       Status s = renderer.render(posed, camera, *options, &frame);
-                                       io::Image image;
-                                       if (s) image = render::to_image(frame);
-                                       if (s) s = (*writer)->add_frame(image);
-                                       if (s && frames) s = frames->add_frame(image);
-                                       return s;
-                                     });
+  ProgressBar progress("animate", static_cast<std::int64_t>(poses.size()));
+  const Status posed_all = motion::render_frames(
+      *r, poses, hard ? rig::Skinning::kHard : *skin, camera, *options,
+      [&](std::size_t, const io::Image& image) {
+        Status s = (*writer)->add_frame(image);
+        if (s && frames) s = frames->add_frame(image);
+        if (s) progress.advance();
+        return s;
+      });
+  progress.stop();
   if (!posed_all) return report(posed_all);
   if (Status s = (*writer)->finish(); !s) return report(s);
   if (frames)

@@ -133,7 +133,7 @@ int run_bind(const BindArgs& a) {
   ro.thread_count = a.threads;
   render::Renderer renderer;
   render::Frame frame;
-  const render::Camera camera = rest_camera(r.avatar, a.seg_size * 3 / 4, a.seg_size);
+  const render::Camera camera = motion::animation_camera(r.avatar, a.seg_size * 3 / 4, a.seg_size);
   if (Status s = renderer.render(painted, camera, ro, &frame); !s) return report(s);
 
   Result<std::vector<std::pair<std::string, io::Image>>> images =

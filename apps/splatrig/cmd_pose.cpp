@@ -62,7 +62,7 @@ int run_pose(const PoseArgs& a) {
 
   // The posed avatar is rendered once, for --png and for the right half of --compare-png.
   render::Frame frame;
-  const render::Camera camera = rest_camera(r->avatar, width, height, a.yaw);
+  const render::Camera camera = motion::animation_camera(r->avatar, width, height, a.yaw);
   render::Renderer renderer;
   if (!a.png.empty() || !a.compare_png.empty())
     if (Status s = renderer.render(posed, camera, *options, &frame); !s) return report(s);

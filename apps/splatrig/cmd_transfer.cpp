@@ -18,12 +18,12 @@
 #include "splatrig/io/file_bytes.h"
 #include "splatrig/io/image.h"
 #include "splatrig/io/video_reader.h"
-#include "splatrig/motion/bvh.h"
-#include "splatrig/motion/pose_track.h"
+#include "splatrig/motion/animation.h"
+#include "splatrig/motion/motion.h"
+#include "splatrig/motion/motion_source.h"
 #include "splatrig/motion/transfer.h"
 #include "splatrig/pose/pose_overlay.h"
 #include "splatrig/render/renderer.h"
-#include "splatrig/motion/motion.h"
 #include "splatrig/rig/rig_dir.h"
 
 namespace splatrig::cli {
@@ -37,14 +37,6 @@ struct TransferArgs {
   bool partial = false;
   bool frames_given = false;  // --frames: a shard of the side-by-side frames
 };
-
-// Every-N from --every, else from --fps against the source rate, else 1.
-int sampling_step(const TransferArgs& a, double source_fps) {
-  if (a.every > 0) return a.every;
-  if (a.fps > 0 && source_fps > 0)
-    return std::max(1, static_cast<int>(std::lround(source_fps / a.fps)));
-  return 1;
-}
 
 // The frames of `span` only (a shard, `shard`: written under their numbers in the whole run);
 // the frames before it are decoded and skipped.
@@ -63,7 +55,7 @@ Status write_side_by_side(const TransferArgs& a, const rig::RigData& rig,
                       : io::open_animation(a.side_by_side, animation);
   if (!writer) return writer.status();
   const auto rest = rig::rig_joint_positions(rig.skeleton);
-  const render::Camera camera = rest_camera(rig.avatar, aw, h);
+  const render::Camera camera = motion::animation_camera(rig.avatar, aw, h);
   render::Renderer renderer;
   render::RenderOptions ro;
   ro.thread_count = a.threads;
@@ -117,6 +109,10 @@ int run_transfer(const TransferArgs& a) {
     return report(usage_error("--side-by-side needs a video source"));
   if (!gltf && !a.animation.empty())
     return report(usage_error("--animation is for glTF sources (.glb, .gltf)"));
+  if (gltf && a.every > 0)
+    return report(usage_error("--every is for BVH and video sources (glTF: --fps)"));
+  if (!bvh && !gltf && !a.map.empty())
+    return report(usage_error("--map is for BVH and glTF sources"));
   if (!a.side_by_side.empty())
     if (Result<io::AnimationKind> k = io::animation_kind(a.side_by_side); !k)
       return report(k.status());
@@ -144,65 +140,36 @@ int run_transfer(const TransferArgs& a) {
     ro.smoothing = motion::RotationSmoothing::kMovingAverage;
     ro.smoothing_radius = a.smooth;
   }
-  motion::SourceFrames frames;
+  Result<pose::ModelKind> kind = pose::ModelKind::kPoseLandmarkFull;
+  if (!bvh && !gltf) kind = pose::parse_landmark_model(a.model);
+  if (!kind) return report(kind.status());
+  motion::SourceOptions so;
+  so.start_s = a.start;
+  so.end_s = a.end;
+  so.fps = a.fps;
+  so.every = a.every;
+  so.map = a.map;
+  so.animation = a.animation;
+  so.landmark_model = *kind;
+  so.threads = a.threads;
+  so.partial = a.partial;
+  std::unique_ptr<ProgressBar> bar;
+  so.progress = [&](int, std::int64_t expected) {
+    if (!bar && expected > 0) bar = std::make_unique<ProgressBar>("track", expected);
+    if (bar) bar->advance();
+  };
   std::vector<pose::PoseResult> detections;
-  int every = 1;
-  int filled = 0;
-  if (bvh) {
-    Result<motion::BvhClip> clip = motion::read_bvh(a.source);
-    if (!clip) return report(clip.status());
-    Result<motion::BvhMapping> map = motion::map_bvh_joints(*clip, a.map);
-    if (!map) return report(map.status());
-    every = sampling_step(a, 1.0 / clip->frame_time_s);
-    Result<motion::SourceFrames> f = motion::frames_from_bvh(*clip, *map, a.start, a.end, every);
-    if (!f) return report(f.status());
-    frames = std::move(*f);
-  } else if (gltf) {
-    if (a.every > 0)
-      return report(usage_error("--every is for BVH and video sources (glTF: --fps)"));
-    Result<motion::GltfClip> clip = motion::read_gltf_clip(a.source);
-    if (!clip) return report(clip.status());
-    Result<int> anim = motion::find_animation(*clip, a.animation);
-    if (!anim) return report(anim.status());
-    Result<motion::BvhMapping> map = motion::map_gltf_joints(*clip, a.map);
-    if (!map) return report(map.status());
-    Result<motion::SourceFrames> f =
-        motion::frames_from_gltf(*clip, *anim, *map, a.start, a.end, a.fps);
-    if (!f) return report(f.status());
-    frames = std::move(*f);
-  } else {
-    if (!a.map.empty()) return report(usage_error("--map is for BVH and glTF sources"));
-    Result<std::unique_ptr<io::VideoReader>> probe = io::VideoReader::open(a.source);
-    if (!probe) return report(probe.status());
-    every = sampling_step(a, (*probe)->fps());
-    const std::int64_t hint = (*probe)->frame_count_hint();
-    probe->reset();
-    motion::TrackOptions to;
-    Result<pose::ModelKind> kind = pose::parse_landmark_model(a.model);
-    if (!kind) return report(kind.status());
-    to.landmark_model = *kind;
-    to.start_s = a.start;
-    to.end_s = a.end;
-    to.every = every;
-    to.threads = a.threads;
-    to.partial = a.partial;
-    std::unique_ptr<ProgressBar> bar;
-    if (hint > 0)
-      bar = std::make_unique<ProgressBar>("track", std::max<std::int64_t>(1, hint / every));
-    to.progress = [&](int, std::int64_t) {
-      if (bar) bar->advance();
-    };
-    if (!a.side_by_side.empty())
-      to.on_frame = [&](const io::Image&, const pose::PoseResult& p) { detections.push_back(p); };
-    Result<motion::PoseTrack> track = motion::track_video(a.source, to);
-    if (bar) bar->stop();
-    if (!track) return report(track.status());
-    if (!track->stopped.empty())
-      std::fprintf(stderr, "splatrig: warning: %s: decoding stopped early (%s); kept %zu frames\n",
-                   a.source.c_str(), track->stopped.c_str(), track->frames.size());
-    filled = track->filled;
-    frames = motion::frames_from_track(*track);
-  }
+  if (!a.side_by_side.empty())
+    so.on_frame = [&](const io::Image&, const pose::PoseResult& p) { detections.push_back(p); };
+  Result<motion::SourceRead> source = motion::read_motion_source(a.source, so);
+  if (bar) bar->stop();
+  if (!source) return report(source.status());
+  if (!source->stopped.empty())
+    std::fprintf(stderr, "splatrig: warning: %s: decoding stopped early (%s); kept %zu frames\n",
+                 a.source.c_str(), source->stopped.c_str(), source->frames.frames.size());
+  const motion::SourceFrames& frames = source->frames;
+  const int every = source->every;
+  const int filled = source->filled;
 
   Result<motion::TransferResult> tr = motion::transfer(rig->skeleton, frames, ro);
   if (!tr) return report(tr.status());

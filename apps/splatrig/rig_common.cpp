@@ -28,15 +28,6 @@ Status check_image_output(const std::string& path, const char* option) {
                      "': images are written as .png, .jpg or .jpeg");
 }
 
-render::Camera rest_camera(const GaussianCloud& rest_avatar, int width, int height,
-                           double yaw_deg) {
-  render::FramingOptions framing;
-  framing.width = width;
-  framing.height = height;
-  framing.margin = 0.14;  // a kick or a raised arm stays in frame
-  return render::orbit_camera(rest_avatar, yaw_deg, 0, framing);
-}
-
 Result<std::vector<rig::RotationCommand>> gather_commands(const std::string& commands_file,
                                                           const std::vector<std::string>& rotate) {
   std::vector<rig::RotationCommand> commands;
@@ -77,7 +68,7 @@ Result<std::vector<std::pair<std::string, io::Image>>> weight_pictures(const rig
                                                                        int height, int threads) {
   std::vector<std::pair<std::string, io::Image>> out;
   if (!rig.weights) return out;
-  const render::Camera camera = rest_camera(rig.avatar, height * 3 / 4, height);
+  const render::Camera camera = motion::animation_camera(rig.avatar, height * 3 / 4, height);
   render::RenderOptions ro;
   ro.thread_count = threads;
   render::Renderer renderer;
@@ -106,7 +97,7 @@ Result<std::vector<std::pair<std::string, io::Image>>> binding_pictures(const ri
   for (const auto& [name, yaw] : {std::pair<const char*, double>{"segmentation_side.png", 90.0},
                                   {"segmentation_back.png", 180.0}}) {
     if (Status s =
-            renderer.render(painted, rest_camera(rig.avatar, width, height, yaw), ro, &frame);
+            renderer.render(painted, motion::animation_camera(rig.avatar, width, height, yaw), ro, &frame);
         !s)
       return s;
     out.emplace_back(prefix + name, render::to_image(frame));
@@ -127,7 +118,7 @@ Result<std::vector<std::pair<std::string, io::Image>>> binding_pictures(const ri
   int slot = 0;
   for (const double yaw : {0.0, 90.0, 180.0}) {
     if (Status s =
-            renderer.render(painted, rest_camera(rig.avatar, width, height, yaw), ro, &frame);
+            renderer.render(painted, motion::animation_camera(rig.avatar, width, height, yaw), ro, &frame);
         !s)
       return s;
     const io::Image img = render::to_image(frame);

@@ -12,6 +12,7 @@
 #include "splatrig/core/status.h"
 #include "splatrig/handoff/gltf_avatar.h"
 #include "splatrig/io/image.h"
+#include "splatrig/motion/animation.h"
 #include "splatrig/render/camera.h"
 #include "splatrig/rig/contact_binding.h"
 #include "splatrig/rig/pose.h"
@@ -26,12 +27,6 @@ namespace splatrig::cli {
 Status check_splat_output(const std::string& path, const char* option);
 // kUsage naming `option` unless path ends in .png, .jpg or .jpeg.
 Status check_image_output(const std::string& path, const char* option);
-
-// The camera framed on the rest avatar, with room for limbs that move out of the rest
-// silhouette; every frame of a pose or animation uses this one camera. yaw_deg 0 is the front
-// view; the camera orbits about +y towards the avatar's left (render::orbit_camera).
-render::Camera rest_camera(const GaussianCloud& rest_avatar, int width, int height,
-                           double yaw_deg = 0);
 
 // The commands of an optional commands file (pose.json, read first) followed by the --rotate
 // strings in order ("24:x:-75"). kUsage for a bad --rotate (naming it), the reader's error for a

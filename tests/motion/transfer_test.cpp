@@ -16,6 +16,7 @@
 #include "splatrig/pose/model_files.h"
 #include "splatrig/rig/pose.h"
 #include "test_support.h"
+#include "tiny_bvh.h"
 
 namespace splatrig::motion {
 namespace {
@@ -25,6 +26,8 @@ using splatrig::testing::run_cli;
 
 using splatrig::testing::kSanitized;
 using splatrig::testing::TempDir;
+using test_clips::tiny_bvh;
+using test_clips::write_text;
 
 rig::Skeleton synthetic_rest() {
   rig::Skeleton s = rig::Skeleton::with_mediapipe_connections();
@@ -153,40 +156,6 @@ TEST(Transfer, SquatVideoFollowsTheWorldLandmarks) {
     deepest = std::max(deepest, std::acos(std::clamp(thigh.dot(shin), -1.0, 1.0)) * 180 / std::numbers::pi);
   }
   EXPECT_GT(deepest, 60.0);
-}
-
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
-
-// A tiny BVH in CMU names: hips with legs, spine to arms and head.
-std::string tiny_bvh(const char* left_thigh_name) {
-  std::string s = "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n";
-  auto chain = [&](const char* side, double x) {
-    const std::string l = std::string(side) == "Left" ? left_thigh_name : "RightUpLeg";
-    s += " JOINT " + l + "\n {\n  OFFSET " + std::to_string(x) + " -5 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n";
-    s += "  JOINT " + std::string(side) + "Leg\n  {\n   OFFSET 0 -40 0\n   CHANNELS 3 Zrotation Xrotation Yrotation\n";
-    s += "   JOINT " + std::string(side) + "Foot\n   {\n    OFFSET 0 -40 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n";
-    s += "    JOINT " + std::string(side) + "ToeBase\n    {\n     OFFSET 0 -5 12\n     CHANNELS 3 Zrotation Xrotation Yrotation\n     End Site\n     {\n      OFFSET 0 0 3\n     }\n    }\n   }\n  }\n }\n";
-  };
-  chain("Left", 10);
-  chain("Right", -10);
-  s += " JOINT Spine\n {\n  OFFSET 0 10 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n";
-  auto arm = [&](const char* side, double x) {
-    s += "  JOINT " + std::string(side) + "Arm\n  {\n   OFFSET " + std::to_string(x) + " 40 0\n   CHANNELS 3 Zrotation Xrotation Yrotation\n";
-    s += "   JOINT " + std::string(side) + "ForeArm\n   {\n    OFFSET " + std::to_string(x * 1.5) + " 0 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n";
-    s += "    JOINT " + std::string(side) + "Hand\n    {\n     OFFSET " + std::to_string(x * 1.5) + " 0 0\n     CHANNELS 3 Zrotation Xrotation Yrotation\n     End Site\n     {\n      OFFSET " + std::to_string(x * 0.5) + " 0 0\n     }\n    }\n   }\n  }\n";
-  };
-  arm("Left", 18);
-  arm("Right", -18);
-  s += "  JOINT Head\n  {\n   OFFSET 0 50 0\n   CHANNELS 3 Zrotation Xrotation Yrotation\n   End Site\n   {\n    OFFSET 0 15 0\n   }\n  }\n }\n}\n";
-  const int channels = 6 + 3 * (4 * 2 + 1 + 3 * 2 + 1);
-  s += "MOTION\nFrames: 3\nFrame Time: 0.0333333\n";
-  for (int f = 0; f < 3; ++f) {
-    for (int c = 0; c < channels; ++c) s += (c == 7 + 3 * 1 ? std::to_string(30 * f) : std::string("0")) + " ";
-    s += "\n";
-  }
-  return s;
 }
 
 TEST(TransferCli, BvhToMotionAndBadInputs) {
