@@ -91,40 +91,28 @@ int run_bind(const BindArgs& a) {
   Result<std::vector<rig::Attachment>> attachments = parse_attachments(a.attach);
   if (!attachments) return report(attachments.status());
 
-  rig::RigData r;
-  {
-    Result<GaussianCloud> cloud = load_avatar(a.avatar);
-    if (!cloud) return report(cloud.status());
-    r.avatar = std::move(*cloud);
-  }
+  Result<GaussianCloud> cloud = load_avatar(a.avatar);
+  if (!cloud) return report(cloud.status());
   Result<rig::Skeleton> skeleton = rig::read_skeleton_json(a.skeleton);
   if (!skeleton) return report(skeleton.status());
-  r.skeleton = std::move(*skeleton);
-
-  rig::Alignment alignment;
-  if (!a.no_align) {
-    Result<rig::Alignment> al = rig::align_avatar(r.avatar, r.skeleton);
-    if (!al) return report(Status(al.status()).with_file(a.avatar));
-    alignment = *al;
-    r.alignment = al->fit.transform;
-    if (Status s = apply_similarity(r.avatar, r.alignment, a.threads); !s) return report(s);
-  }
-
-  rig::ContactBindOptions options;
+  if (a.weights != "smooth" && a.weights != "hard")
+    return report(usage_error("--weights '" + a.weights + "': expected smooth or hard"));
+  rig::AvatarBindOptions options;
+  options.bone_set = *set;
+  options.align = !a.no_align;
   options.contact_aware = *contact_aware;
   options.max_distance_m = a.max_distance;
+  options.attachments = std::move(*attachments);
+  options.smooth_weights = a.weights == "smooth";
   options.thread_count = a.threads;
-  Result<rig::ContactBinding> cb = rig::bind_contact_aware(r.avatar, r.skeleton, *set, options);
-  if (!cb) return report(cb.status());
-  r.binding = std::move(cb->binding);
-  r.ruled_out = std::move(cb->ruled_out);
-  std::optional<rig::ContactBinding> contact;
-  if (options.contact_aware) contact = std::move(*cb);
-  if (Status s = add_attachments(r, contact ? contact->props : std::vector<rig::Attachment>{},
-                                 std::move(*attachments));
-      !s)
-    return report(s);
-  if (Status s = add_skin_weights(r, a.weights, a.threads); !s) return report(s);
+  Result<rig::BoundRig> bound = rig::bind_avatar(std::move(*cloud), std::move(*skeleton), options);
+  if (!bound) {
+    Status s = bound.status();
+    return report(s.file().empty() ? std::move(s).with_file(a.avatar) : s);
+  }
+  rig::RigData& r = bound->rig;
+  const std::optional<rig::ContactBinding>& contact = bound->contact;
+  const rig::Alignment* alignment = bound->alignment ? &*bound->alignment : nullptr;
 
   // The segmentation picture: each bone's Gaussians in its colour, unbound ones grey.
   GaussianCloud painted = rig::paint_copy(r.avatar);
@@ -148,9 +136,9 @@ int run_bind(const BindArgs& a) {
   if (a.json)
     std::printf(
         "%s\n",
-        report_json(r, a.output, a.no_align ? nullptr : &alignment, contact).dump(2).c_str());
+        report_json(r, a.output, alignment, contact).dump(2).c_str());
   else
-    print_report(r, a.no_align ? nullptr : &alignment, contact);
+    print_report(r, alignment, contact);
   std::fprintf(stderr,
                "splatrig: bound %zu Gaussians to %u bones (%zu unbound), wrote rig %s "
                "(with segmentation.png)\n",

@@ -149,9 +149,9 @@ int run_rig(const RigArgs& a) {
     return kExitNoPerson;
   }
 
-  if (Status s =
-          add_attachments(r->rig, r->contact ? r->contact->props : std::vector<rig::Attachment>{},
-                          std::move(*attachments));
+  if (Status s = rig::add_attachments(
+          r->rig, r->contact ? r->contact->props : std::vector<rig::Attachment>{},
+          std::move(*attachments));
       !s)
     return report(s);
   if (Status s = add_skin_weights(r->rig, a.weights, a.threads); !s) return report(s);

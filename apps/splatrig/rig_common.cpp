@@ -184,26 +184,6 @@ Result<std::vector<rig::Attachment>> parse_attachments(const std::vector<std::st
   return out;
 }
 
-Status add_attachments(rig::RigData& rig, std::vector<rig::Attachment> detected,
-                       std::vector<rig::Attachment> user) {
-  if (!user.empty())
-    if (Status s = rig::apply_attachments(user, rig.avatar, rig.binding, rig.ruled_out); !s)
-      return s;
-  // A detected prop keeps what the user did not select (the user's attachments came last).
-  std::vector<std::uint8_t> taken(rig.avatar.size(), 0);
-  for (const rig::Attachment& u : user)
-    for (const std::uint32_t i : rig::selected_gaussians(u, rig.avatar)) taken[i] = 1;
-  std::vector<rig::Attachment> kept;
-  for (rig::Attachment& d : detected) {
-    std::erase_if(d.indices, [&](std::uint32_t i) { return taken[i] != 0; });
-    d.gaussians = d.indices.size();
-    if (!d.indices.empty()) kept.push_back(std::move(d));
-  }
-  rig.attachments = std::move(kept);
-  for (rig::Attachment& u : user) rig.attachments.push_back(std::move(u));
-  return Status::ok();
-}
-
 std::string contact_summary(const rig::ContactBinding& c) {
   if (!c.normals_used) {
     char line[200];

@@ -82,12 +82,6 @@ void add_binding_options(CLI::App* sub, std::string& binding, std::vector<std::s
 // Parses every --attach specification (rig/attachment.h); the first error.
 Result<std::vector<rig::Attachment>> parse_attachments(const std::vector<std::string>& specs);
 
-// Puts the rig's attachments in place after its binding: detected props (from contact-aware
-// binding, may be empty) give way where the user's attachments select the same Gaussians; the
-// user's are applied (errors: one selects nothing, two overlap); rig.attachments lists both.
-Status add_attachments(rig::RigData& rig, std::vector<rig::Attachment> detected,
-                       std::vector<rig::Attachment> user);
-
 // The contact-aware binding's figures for reports: one line, and a JSON object {"changed",
 // "by_model", "by_patch", "normals_used", "flat_fraction", "model_ms", "patch_ms"}.
 std::string contact_summary(const rig::ContactBinding& contact);
