@@ -1,5 +1,6 @@
 // The Python module `splatrig` (pybind11): splat files, Gaussian clouds as NumPy arrays without
-// copies, transforms, rendering, BlazePose, rigging and posing. Our Status errors become
+// copies, transforms, rendering, BlazePose, rigging, binding and posing, motions (transfer,
+// animate) and evaluation. Our Status errors become
 // splatrig.Error subclasses carrying the same one-line message; long calls release the GIL.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -7,8 +8,10 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <algorithm>
+#include <array>
 #include <filesystem>
-
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -132,6 +135,30 @@ render::Camera camera_for(const GaussianCloud& c, int width, int height, double 
 struct Rig {
   std::shared_ptr<rig::RigData> data = std::make_shared<rig::RigData>();
 };
+
+struct Motion {
+  motion::Motion data;
+};
+
+// A motion given as a splatrig.Motion or a path to a motion or pose file.
+motion::Motion motion_from(const py::handle& h) {
+  if (py::isinstance<Motion>(h)) return h.cast<const Motion&>().data;
+  const std::string path = h.cast<std::filesystem::path>().string();
+  return take(motion::read_motion_or_pose(path));
+}
+
+py::object parse_json(const std::string& text) {
+  return py::module_::import("json").attr("loads")(text);
+}
+
+py::dict angle_stats(const motion::BoneAngleStats& s) {
+  py::dict d;
+  d["mean_deg"] = s.mean_deg;
+  d["p95_deg"] = s.p95_deg;
+  d["max_deg"] = s.max_deg;
+  d["bones"] = s.bones;
+  return d;
+}
 
 }  // namespace
 
@@ -377,6 +404,200 @@ cloud, and they keep it alive. Operations that make a new cloud (read, pose) ret
         "Rigs an avatar with no manual step (as `splatrig rig`): finds up and facing, renders "
         "`views` views, runs BlazePose, triangulates the skeleton, binds the Gaussians "
         "(contact-aware) and, with weights, adds smooth skin weights. The cloud is copied.");
+
+  m.def("bind", [](const GaussianCloud& c, const std::filesystem::path& skeleton,
+                   const std::string& bones, bool align, const std::string& binding,
+                   float max_distance, bool weights, int threads) {
+          rig::AvatarBindOptions o;
+          o.bone_set = take(rig::parse_bone_set(bones));
+          if (binding != "contact" && binding != "nearest")
+            raise(usage_error("binding '" + binding + "': use contact or nearest"));
+          o.contact_aware = binding == "contact";
+          if (!(max_distance > 0)) raise(usage_error("max_distance must be a distance > 0 (m)"));
+          o.max_distance_m = max_distance;
+          o.align = align;
+          o.smooth_weights = weights;
+          o.thread_count = threads;
+          rig::Skeleton sk = take(rig::read_skeleton_json(skeleton.string()));
+          GaussianCloud avatar = c;
+          Rig r;
+          *r.data = take(nogil([&] {
+            return rig::bind_avatar(std::move(avatar), std::move(sk), o);
+          })).rig;
+          return r;
+        }, py::arg("cloud"), py::arg("skeleton"), py::arg("bones") = "humanoid",
+        py::arg("align") = true, py::arg("binding") = "contact", py::arg("max_distance") = 0.25f,
+        py::arg("weights") = true, py::arg("threads") = 0,
+        "Rigs an avatar to a given skeleton (a skeleton JSON file), as `splatrig bind`: aligns it "
+        "(unless align=False), binds every Gaussian to a bone ('contact': the body part whose "
+        "surface it lies on; 'nearest': the nearest bone), and adds smooth weights. The cloud "
+        "is copied.");
+
+  // ---- motion -------------------------------------------------------------------------------
+  py::class_<Motion>(m, "Motion", "A motion (splatrig.motion/1): frames of rotation commands, "
+                                  "each applied to the rest pose, at fps (timed frames carry t).")
+      .def_property_readonly("fps", [](const Motion& mo) { return mo.data.fps; })
+      .def("__len__", [](const Motion& mo) { return mo.data.frames.size(); })
+      .def_property_readonly("times", [](const Motion& mo) {
+          std::vector<double> t;
+          for (std::size_t k = 0; k < mo.data.frames.size(); ++k)
+            t.push_back(motion::frame_time(mo.data, k));
+          return t; }, "Each frame's time, seconds.")
+      .def("to_json", [](const Motion& mo) { return motion::motion_to_json(mo.data); },
+           "The motion.json text, as `transfer` writes it.")
+      .def("write", [](const Motion& mo, const std::filesystem::path& path) {
+          check(motion::write_motion_json(mo.data, path.string()));
+        }, py::arg("path"), "Writes motion.json (atomic).")
+      .def("__repr__", [](const Motion& mo) {
+          return "<splatrig.Motion " + std::to_string(mo.data.frames.size()) + " frames at " +
+                 std::to_string(mo.data.fps) + " fps>"; });
+  m.def("read_motion", [](const std::filesystem::path& path) {
+          return Motion{take(motion::read_motion_or_pose(path.string()))};
+        }, py::arg("path"), "Reads a motion.json, or a pose file as a one-frame motion.");
+
+  m.def("transfer", [](const Rig& r, const std::filesystem::path& source, double fps, int every,
+                       double start, double end, const py::object& map,
+                       const std::string& animation, const std::string& model, int smooth,
+                       bool partial, int threads) {
+          motion::SourceOptions so;
+          so.fps = fps;
+          so.every = every;
+          so.start_s = start;
+          so.end_s = end;
+          so.map = map.is_none() ? std::string() : map.cast<std::filesystem::path>().string();
+          so.animation = animation;
+          if (motion::source_kind(source.string()) == motion::SourceKind::kVideo)
+            so.landmark_model = take(pose::parse_landmark_model(model));
+          so.partial = partial;
+          so.threads = threads;
+          motion::RetargetOptions ro;
+          ro.spine = rig::bone_set_has_spine(r.data->binding.bone_set);
+          if (smooth < 0) raise(usage_error("smooth must be >= 0 frames"));
+          if (smooth > 0) {
+            ro.smoothing = motion::RotationSmoothing::kMovingAverage;
+            ro.smoothing_radius = smooth;
+          }
+          struct Out {
+            motion::SourceRead source;
+            motion::TransferResult result;
+          };
+          Out out = take(nogil([&]() -> Result<Out> {
+            Result<motion::SourceRead> src = motion::read_motion_source(source.string(), so);
+            if (!src) return src.status();
+            Result<motion::TransferResult> tr = motion::transfer(r.data->skeleton, src->frames, ro);
+            if (!tr) return tr.status();
+            return Out{std::move(*src), std::move(*tr)};
+          }));
+          py::dict d;
+          d["motion"] = Motion{std::move(out.result.motion)};
+          d["limb_error"] = angle_stats(out.result.limb_error);
+          d["torso_error"] = angle_stats(out.result.torso_error);
+          d["filled"] = out.source.filled;
+          return d;
+        }, py::arg("rig"), py::arg("source"), py::arg("fps") = 0.0, py::arg("every") = 0,
+        py::arg("start") = 0.0, py::arg("end") = std::numeric_limits<double>::infinity(),
+        py::arg("map") = py::none(), py::arg("animation") = "",
+        py::arg("model") = "full", py::arg("smooth") = 0, py::arg("partial") = false,
+        py::arg("threads") = 0,
+        "Motion transfer, as `splatrig transfer`: a video (BlazePose tracking), a .bvh clip or a "
+        "glTF/GLB animation clip retargeted onto the rig. Returns {'motion': Motion, "
+        "'limb_error' and 'torso_error': {'mean_deg', 'p95_deg', 'max_deg', 'bones'} (the rig's "
+        "bones against the source's), 'filled': video frames with nobody, filled}.");
+
+  m.def("animate", [](const Rig& r, const py::object& motion_or_path, const std::string& output,
+                      int steps, const std::string& interp, double fps, const std::string& skinning,
+                      int width, int height, double yaw, std::array<float, 3> background,
+                      int sh_degree, int threads) -> py::object {
+          const motion::Motion mo = motion_from(motion_or_path);
+          const motion::Interpolation mode =
+              interp == "angle" ? motion::Interpolation::kAngular
+                                : take(motion::parse_interpolation(interp));
+          const rig::Skinning skin = take(rig::parse_skinning(skinning));
+          render::RenderOptions ro;
+          ro.background = background;
+          ro.sh_degree = sh_degree;
+          ro.thread_count = threads;
+          check(ro.validate());
+          const motion::AnimationFrames frames = take(motion::animation_frames(mo, steps, mode, fps));
+          // Hard posing on a copy sorted by bone, as `animate` does (the same images).
+          const bool hard = skin == rig::Skinning::kHard || !r.data->weights;
+          std::shared_ptr<rig::RigData> posed_rig = r.data;
+          if (hard) {
+            posed_rig = std::make_shared<rig::RigData>(*r.data);
+            take(rig::sort_by_bone(posed_rig->avatar, posed_rig->binding));
+          }
+          const render::Camera camera =
+              motion::animation_camera(posed_rig->avatar, width, height, yaw);
+          const rig::Skinning used = hard ? rig::Skinning::kHard : skin;
+          if (!output.empty()) {
+            std::unique_ptr<io::AnimationWriter> writer =
+                take(io::open_animation(output, {width, height, frames.fps}));
+            check(nogil([&] {
+              Status s = motion::render_frames(
+                  *posed_rig, frames.poses, used, camera, ro,
+                  [&](std::size_t, const io::Image& image) { return writer->add_frame(image); });
+              return s ? writer->finish() : s;
+            }));
+            py::dict d;
+            d["frames"] = frames.poses.size();
+            d["fps"] = frames.fps;
+            return d;
+          }
+          py::array_t<std::uint8_t> video(
+              {static_cast<py::ssize_t>(frames.poses.size()), static_cast<py::ssize_t>(height),
+               static_cast<py::ssize_t>(width), py::ssize_t{3}});
+          std::uint8_t* dst = video.mutable_data();
+          const std::size_t frame_bytes = static_cast<std::size_t>(width) * height * 3;
+          check(nogil([&] {
+            return motion::render_frames(*posed_rig, frames.poses, used, camera, ro,
+                                         [&](std::size_t k, const io::Image& image) {
+                                           std::copy(image.pixels.begin(), image.pixels.end(),
+                                                     dst + k * frame_bytes);
+                                           return Status::ok();
+                                         });
+          }));
+          return video;
+        }, py::arg("rig"), py::arg("motion"), py::arg("output") = "", py::arg("steps") = 0,
+        py::arg("interp") = "slerp", py::arg("fps") = 0.0, py::arg("skinning") = "dqs",
+        py::arg("width") = 512, py::arg("height") = 512, py::arg("yaw") = 0.0,
+        py::arg("background") = std::array<float, 3>{0, 0, 0}, py::arg("sh_degree") = -1,
+        py::arg("threads") = 0,
+        "Animates the rig with a motion (a Motion or a motion/pose file), as `splatrig animate`: "
+        "key frames get `steps` (0: 10) interpolated poses between them ('slerp' or 'angle'), "
+        "timed motions are resampled at fps (0: their own); every frame posed and rendered from "
+        "one camera framed on the rest avatar. With output (anim.gif, anim.mp4 or a directory "
+        "frames/) the frames are written there and {'frames', 'fps'} returned; without, an "
+        "[F, H, W, 3] uint8 array.");
+
+  // ---- eval ---------------------------------------------------------------------------------
+  m.def("evaluate_rig", [](const Rig& r, const std::filesystem::path& gt) {
+          const eval::GroundTruthJoints truth = take(eval::read_ground_truth_joints(gt.string()));
+          const eval::RigEvaluation e =
+              take(eval::evaluate_rig(r.data->skeleton, r.data->alignment, truth));
+          return parse_json(eval::evaluation_to_json(e, {"", gt.string()}));
+        }, py::arg("rig"), py::arg("gt"),
+        "The rig's joints against ground truth (gt.json or a skeleton JSON, in the avatar file's "
+        "frame), as `splatrig eval RIG --gt GT.json --json`: per joint and per group errors.");
+  m.def("evaluate_skinning", [](const std::filesystem::path& gt_avatar, const std::string& bones,
+                                const std::string& binding, int threads) {
+          eval::SkinningEvalOptions o;
+          o.bone_set = take(rig::parse_bone_set(bones));
+          if (binding != "contact" && binding != "nearest")
+            raise(usage_error("binding '" + binding + "': use contact or nearest"));
+          o.contact_aware = binding == "contact";
+          o.weights.thread_count = threads;
+          std::vector<eval::SkinningEvaluation> all;
+          all.push_back(take(nogil([&]() -> Result<eval::SkinningEvaluation> {
+            Result<eval::GtAvatar> avatar = eval::read_gt_avatar(gt_avatar.string());
+            if (!avatar) return avatar.status();
+            return eval::evaluate_skinning(*avatar, o);
+          })));
+          return parse_json(eval::skinning_evaluation_to_json(all));
+        }, py::arg("gt_avatar"), py::arg("bones") = "humanoid", py::arg("binding") = "contact",
+        py::arg("threads") = 0,
+        "Skinning accuracy on a ground-truth avatar folder (avatar.ply, gt.json, weights.bin, "
+        "posed_<k>.json), as `splatrig eval --skinning DIR --json`: our binding and weights "
+        "against the true ones, posed with each GT pose.");
 
   m.attr("__version__") = SPLATRIG_VERSION;
 }

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import splatrig
-from conftest import models_present, run_cli
+from conftest import ROOT, models_present, run_cli
 
 
 def small_cloud(n=500, degree=1, seed=0):
@@ -168,3 +168,96 @@ def test_detect_and_auto_rig(human, tmp_path):
     assert (tmp_path / "rig" / "rig.json").exists()
     posed = r.pose(["right_hip:x:-75"])
     assert len(posed) == len(c)
+
+
+def same_files(a, b):
+    names = sorted(p.name for p in a.iterdir())
+    assert names == sorted(p.name for p in b.iterdir())
+    for n in names:
+        if (a / n).is_file():
+            assert (a / n).read_bytes() == (b / n).read_bytes(), n
+    return names
+
+
+def test_bind_writes_the_rig_the_cli_writes(human, tmp_path):
+    c = splatrig.read(str(human / "avatar.ply"))
+    r = splatrig.bind(c, human / "skeleton.json", align=False, threads=2)
+    assert r.has_weights and r.bone_count == 30 and len(r.avatar) == 6000
+    r.write(tmp_path / "rig")
+    for name in ("rig.json", "skeleton.json", "binding.bin", "weights.bin", "avatar.ply"):
+        assert (tmp_path / "rig" / name).read_bytes() == (human / "rig" / name).read_bytes(), name
+    with pytest.raises(splatrig.UsageError, match="bone set"):
+        splatrig.bind(c, human / "skeleton.json", bones="wings")
+    with pytest.raises(splatrig.UnreadableError, match="none.json"):
+        splatrig.bind(c, tmp_path / "none.json")
+
+
+KEY_FRAMES = ('{"format": "splatrig.motion/1", "fps": 4, "frames": [{"commands": []}, '
+              '{"commands": [{"joint": 11, "axis": "z", "angle": 80}, '
+              '{"joint": "left_elbow", "axis": "y", "angle": 40}]}, '
+              '{"commands": [{"joint": 24, "axis": "x", "angle": -60}]}]}')
+
+
+def test_animate_renders_the_frames_the_cli_renders(human, tmp_path):
+    (tmp_path / "m.json").write_text(KEY_FRAMES)
+    r = splatrig.read_rig(str(human / "rig"))
+    out = splatrig.animate(r, tmp_path / "m.json", output=str(tmp_path / "py") + "/", steps=2,
+                           width=48, height=64, threads=2)
+    assert out == {"frames": 5, "fps": 8.0}
+    run_cli("animate", human / "rig", tmp_path / "m.json", "-o", str(tmp_path / "cli") + "/",
+            "--steps", 2, "--width", 48, "--height", 64)
+    names = same_files(tmp_path / "py", tmp_path / "cli")
+    assert len([n for n in names if n.endswith(".png")]) == 5
+    # Without an output, the same frames as one array.
+    video = splatrig.animate(r, splatrig.read_motion(tmp_path / "m.json"), steps=2, width=48,
+                             height=64, skinning="dqs")
+    assert video.shape == (5, 64, 48, 3) and video.dtype == np.uint8
+    np.testing.assert_array_equal(video[3],
+                                  splatrig.read_image(str(tmp_path / "cli" / "frame_00003.png")))
+    assert not np.array_equal(video[0], video[2])  # the arm moved
+    with pytest.raises(splatrig.UsageError, match="interpolation"):
+        splatrig.animate(r, tmp_path / "m.json", interp="cubic")
+
+
+def test_transfer_follows_a_gltf_clip_as_the_cli_does(human, tmp_path):
+    (tmp_path / "walk.json").write_text(KEY_FRAMES)
+    run_cli("export", human / "rig", "-o", tmp_path / "clip.glb", "--motion", tmp_path / "walk.json")
+    r = splatrig.read_rig(str(human / "rig"))
+    t = splatrig.transfer(r, tmp_path / "clip.glb", fps=8)
+    m = t["motion"]
+    assert isinstance(m, splatrig.Motion) and len(m) > 2 and m.fps == 8
+    assert t["limb_error"]["bones"] > 0 and t["limb_error"]["mean_deg"] < 3
+    run_cli("transfer", tmp_path / "clip.glb", "--rig", human / "rig", "-o", tmp_path / "cli.json",
+            "--fps", 8)
+    assert m.to_json() == (tmp_path / "cli.json").read_text()
+    m.write(tmp_path / "py.json")
+    assert (tmp_path / "py.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
+    assert splatrig.animate(r, m, width=16, height=16).shape[0] == len(m)
+    with pytest.raises(splatrig.UsageError, match="glTF"):
+        splatrig.transfer(r, tmp_path / "clip.bvh", animation="walk")
+
+
+def test_evaluate_rig_reports_what_the_cli_reports(human):
+    import json
+    r = splatrig.read_rig(str(human / "rig"))
+    e = splatrig.evaluate_rig(r, human / "skeleton.json")
+    cli = json.loads(run_cli("eval", human / "rig", "--gt", human / "skeleton.json",
+                             "--json").stdout)
+    e.pop("rig", None), cli.pop("rig", None)
+    assert e == cli
+    assert e["format"] == "splatrig.eval/1"
+    with pytest.raises(splatrig.UnreadableError, match="gt.json"):
+        splatrig.evaluate_skinning(human / "rig")
+
+
+SHARED_CESIUMMAN = ROOT.parent / "shared" / "data" / "avatars" / "cesiumman"
+
+
+def test_evaluate_skinning_on_a_shared_avatar():
+    import json
+    if not (SHARED_CESIUMMAN / "weights.bin").exists():
+        pytest.skip(f"../shared test material is absent ({SHARED_CESIUMMAN})")
+    e = splatrig.evaluate_skinning(SHARED_CESIUMMAN, threads=2)
+    cli = json.loads(run_cli("eval", "--skinning", SHARED_CESIUMMAN, "--json").stdout)
+    assert e == cli
+    assert e["avatars"][0]["gaussians"] == 100000
