@@ -49,23 +49,6 @@ Status make_dirs(const fs::path& dir) {
   return Status::ok();
 }
 
-Json camera_json(const render::Camera& c) {
-  Json j;
-  j["width"] = c.width;
-  j["height"] = c.height;
-  j["fx"] = c.fx;
-  j["fy"] = c.fy;
-  j["cx"] = c.cx;
-  j["cy"] = c.cy;
-  Json rows = Json::array();
-  for (int r = 0; r < 3; ++r)
-    rows.push_back({c.rotation_cam_world(r, 0), c.rotation_cam_world(r, 1), c.rotation_cam_world(r, 2)});
-  j["world_to_camera_rotation"] = rows;
-  const Eigen::Vector3d p = c.position_world();
-  j["camera_position"] = {p.x(), p.y(), p.z()};
-  return j;
-}
-
 }  // namespace
 
 std::string viewer_npm_dir(const ViewerOptions& options) {
@@ -148,7 +131,7 @@ std::string viewer_json(const rig::RigData& rig, const std::vector<NamedMotion>&
   framing.width = options.camera_width;
   framing.height = options.camera_height;
   framing.margin = 0.14;  // as `pose` and `animate` frame the rest avatar
-  j["camera"] = camera_json(render::orbit_camera(rig.avatar, 0, 0, framing));
+  j["camera"] = render::camera_to_json(render::orbit_camera(rig.avatar, 0, 0, framing));
   const Eigen::Vector3d target = render::framing_center(rig.avatar);
   j["target"] = {target.x(), target.y(), target.z()};
   Json list = Json::array();

@@ -116,11 +116,8 @@ Result<Camera> read_camera_json(const std::string& path) {
   return camera_of(fields::read_json_file(path), path);
 }
 
-Status write_camera_json(const Camera& camera, const std::string& path) {
-  if (Status s = camera.validate(); !s) return s;
+nlohmann::ordered_json camera_to_json(const Camera& camera) {
   nlohmann::ordered_json j;
-  j["format"] = kFormat;
-  j["model"] = "pinhole (OpenCV: x right, y down, z forward)";
   j["width"] = camera.width;
   j["height"] = camera.height;
   j["fx"] = camera.fx;
@@ -134,6 +131,15 @@ Status write_camera_json(const Camera& camera, const std::string& path) {
   j["world_to_camera_rotation"] = rows;
   const Eigen::Vector3d c = camera.position_world();
   j["camera_position"] = {c.x(), c.y(), c.z()};
+  return j;
+}
+
+Status write_camera_json(const Camera& camera, const std::string& path) {
+  if (Status s = camera.validate(); !s) return s;
+  nlohmann::ordered_json j;
+  j["format"] = kFormat;
+  j["model"] = "pinhole (OpenCV: x right, y down, z forward)";
+  j.update(camera_to_json(camera));
   j["note"] =
       "pixel = (fx*Xc/Zc + cx, fy*Yc/Zc + cy), Xc = R (X - camera_position); pixel (0,0) covers "
       "[0,1)x[0,1)";

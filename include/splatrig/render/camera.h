@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include <nlohmann/json.hpp>
+
 #include "splatrig/core/gaussian_cloud.h"
 #include "splatrig/core/status.h"
 
@@ -94,5 +96,10 @@ Result<Camera> parse_camera_json(std::string_view text, const std::string& sourc
 // within rounding (~1e-16 relative).
 // Errors: kUsage when camera.validate() fails, kWriteFailed naming path.
 Status write_camera_json(const Camera& camera, const std::string& path);
+
+// The camera's fields as write_camera_json writes them, without "format", "model" and "note":
+// {"width", "height", "fx", "fy", "cx", "cy", "world_to_camera_rotation", "camera_position"}
+// (for documents that carry a camera, e.g. the browser player's rig.json).
+nlohmann::ordered_json camera_to_json(const Camera& camera);
 
 }  // namespace splatrig::render
