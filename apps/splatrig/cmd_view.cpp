@@ -10,6 +10,7 @@
 #include <httplib.h>
 #include <pthread.h>
 
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <map>
@@ -108,8 +109,10 @@ int run_view(const ViewArgs& a) {
   }
   std::thread stopper([&] {
     if (a.exit_after_s > 0) {
-      timespec t{static_cast<time_t>(a.exit_after_s),
-                 static_cast<long>((a.exit_after_s - static_cast<double>(static_cast<time_t>(a.exit_after_s))) * 1e9)};
+      const auto wait = std::chrono::duration_cast<std::chrono::nanoseconds>(
+          std::chrono::duration<double>(a.exit_after_s));
+      const auto whole = std::chrono::duration_cast<std::chrono::seconds>(wait);
+      timespec t{static_cast<time_t>(whole.count()), static_cast<long>((wait - whole).count())};
       sigtimedwait(&stop_signals, nullptr, &t);
     } else {
       int sig = 0;
