@@ -1,5 +1,6 @@
 // splatrig/splatrig.h — the whole library in one include, modules in pipeline order:
-//   core     the Gaussian cloud, transforms, SH rotation, statuses, parallel loops, byte order
+//   core     the Gaussian cloud, transforms, SH rotation, statuses, parallel loops, byte order,
+//            landmark ids
 //   io       splat files (.ply, compressed .ply, .splat, .spz, .sog, glTF/GLB), images, video,
 //            checked JSON
 //   render   the 3DGS rasterizer and cameras
