@@ -1,10 +1,8 @@
-// src/render/workers.h — fork-join over a fixed number of workers, for stages that balance
+// src/render/workers.h — a fixed number of workers on the shared pool, for stages that balance
 // their own work (an atomic tile counter) rather than split a range evenly.
 #pragma once
 
-#include <system_error>
-#include <thread>
-#include <vector>
+#include <cstddef>
 
 #include "splatrig/core/parallel_for.h"
 
@@ -15,21 +13,18 @@ inline int worker_count(int thread_count) {
   return thread_count > 0 ? thread_count : splatrig::detail::default_thread_count();
 }
 
-// Calls fn(worker) for worker = 0..workers-1, worker 0 on the calling thread, and waits. A
-// worker whose thread cannot be started runs on the calling thread instead. fn must not throw.
+// Calls fn(worker) for worker = 0..workers-1 on core's shared pool (parallel_for.h: its threads
+// in turn, the calling thread among them) and waits. fn must not throw.
 template <class Fn>
 void run_workers(int workers, const Fn& fn) {
-  std::vector<std::thread> threads;
-  if (workers > 1) threads.reserve(static_cast<std::size_t>(workers - 1));
-  for (int w = 1; w < workers; ++w) {
-    try {
-      threads.emplace_back([&fn, w] { fn(w); });
-    } catch (const std::system_error&) {
-      fn(w);
-    }
+  if (workers <= 1) {
+    fn(0);
+    return;
   }
-  fn(0);
-  for (std::thread& t : threads) t.join();
+  splatrig::detail::run_on_pool(
+      static_cast<std::size_t>(workers),
+      [](void* context, std::size_t w) { (*static_cast<const Fn*>(context))(static_cast<int>(w)); },
+      const_cast<void*>(static_cast<const void*>(&fn)));
 }
 
 }  // namespace splatrig::render::cpu

@@ -3,6 +3,8 @@
 #include "splatrig/core/parallel_for.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -78,6 +80,35 @@ TEST(ParallelFor, ConcurrentCallers) {
     });
   for (std::thread& c : callers) c.join();
   for (const auto& v : out) EXPECT_EQ(std::count(v.begin(), v.end(), 20), static_cast<long>(kN));
+}
+
+// The pool's threads do not survive fork(): a child makes its own pool on first use.
+TEST(ParallelFor, WorksInAForkedChild) {
+  std::vector<int> v(10000, 0);
+  parallel_for(v.size(), 0, 64, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) v[i] = 1;
+  });
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::vector<int> w(10000, 0);
+    parallel_for(w.size(), 0, 64, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) w[i] = 2;
+    });
+    _exit(std::count(w.begin(), w.end(), 2) == 10000 ? 0 : 1);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+}
+
+// Tasks on the pool: every index once, more tasks than threads.
+TEST(RunOnPool, EveryTaskOnce) {
+  std::vector<std::atomic<int>> hits(37);
+  run_on_pool(hits.size(), [](void* c, std::size_t i) {
+    (*static_cast<std::vector<std::atomic<int>>*>(c))[i].fetch_add(1);
+  }, &hits);
+  for (const auto& h : hits) EXPECT_EQ(h.load(), 1);
 }
 
 }  // namespace
