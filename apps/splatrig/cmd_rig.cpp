@@ -17,6 +17,7 @@
 #include "splatrig/autorig/auto_rig.h"
 #include "splatrig/autorig/orientation.h"
 #include "splatrig/autorig/rig_report.h"
+#include "splatrig/io/file_bytes.h"
 #include "splatrig/io/image.h"
 
 namespace splatrig::cli {
@@ -53,12 +54,12 @@ Status write_failed_report(const autorig::AutoRigResult& r, const std::string& d
     const std::string file = (fs::path(dir) / fs::path(name).filename()).string();
     if (Status s = io::write_image(img, file); !s) return s;
   }
-  if (Status s = write_text_file((fs::path(dir) / "report.html").string(),
-                                 autorig::report_html(r, *images, source));
+  if (Status s = io::write_text_file_atomic((fs::path(dir) / "report.html").string(),
+                                             autorig::report_html(r, *images, source));
       !s)
     return s;
-  return write_text_file((fs::path(dir) / "rig_report.json").string(),
-                         autorig::report_json(r, source));
+  return io::write_text_file_atomic((fs::path(dir) / "rig_report.json").string(),
+                                    autorig::report_json(r, source));
 }
 
 void print_summary(const autorig::AutoRigResult& r, const std::string& out) {

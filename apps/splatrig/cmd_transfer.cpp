@@ -181,7 +181,8 @@ int run_transfer(const TransferArgs& a) {
     return report(s);
   if (!a.skeletons.empty()) {
     const std::string text = motion::skeletons_json(rig->skeleton, frames, *tr);
-    if (Status s = guard.add(write_text_file(a.skeletons, text), a.skeletons); !s) return report(s);
+    if (Status s = guard.add(io::write_text_file_atomic(a.skeletons, text), a.skeletons); !s)
+      return report(s);
   }
   if (!a.side_by_side.empty())
     if (Status s =

@@ -226,14 +226,6 @@ nlohmann::ordered_json contact_json(const rig::ContactBinding& c) {
           {"props", props_json(c.props)}};
 }
 
-Status write_text_file(const std::string& path, const std::string& text) {
-  return io::write_text_file_atomic(path, text);
-}
-
-namespace {
-
-}  // namespace
-
 std::string joint_names_help() {
   std::string out =
       "Joints (id name, and the standard bone names commands also take, VRM humanoid = "

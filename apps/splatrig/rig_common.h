@@ -87,9 +87,6 @@ Result<std::vector<rig::Attachment>> parse_attachments(const std::vector<std::st
 std::string contact_summary(const rig::ContactBinding& contact);
 nlohmann::ordered_json contact_json(const rig::ContactBinding& contact);
 
-// Writes text to path atomically; kWriteFailed naming path.
-Status write_text_file(const std::string& path, const std::string& text);
-
 // The joints commands name, for --help: "Joints (id name = VRM humanoid = Mixamo): 0 nose, ...,
 // 11 left_shoulder = leftUpperArm = mixamorig:LeftArm, ...".
 std::string joint_names_help();
