@@ -147,6 +147,13 @@ motion::Motion motion_from(const py::handle& h) {
   return take(motion::read_motion_or_pose(path));
 }
 
+// binding= 'contact' (true) or 'nearest' (false); UsageError else.
+bool contact_binding(const std::string& binding) {
+  if (binding != "contact" && binding != "nearest")
+    raise(usage_error("binding '" + binding + "': use contact or nearest"));
+  return binding == "contact";
+}
+
 py::object parse_json(const std::string& text) {
   return py::module_::import("json").attr("loads")(text);
 }
@@ -410,9 +417,7 @@ cloud, and they keep it alive. Operations that make a new cloud (read, pose) ret
                    float max_distance, bool weights, int threads) {
           rig::AvatarBindOptions o;
           o.bone_set = take(rig::parse_bone_set(bones));
-          if (binding != "contact" && binding != "nearest")
-            raise(usage_error("binding '" + binding + "': use contact or nearest"));
-          o.contact_aware = binding == "contact";
+          o.contact_aware = contact_binding(binding);
           if (!(max_distance > 0)) raise(usage_error("max_distance must be a distance > 0 (m)"));
           o.max_distance_m = max_distance;
           o.align = align;
@@ -582,9 +587,7 @@ cloud, and they keep it alive. Operations that make a new cloud (read, pose) ret
                                 const std::string& binding, int threads) {
           eval::SkinningEvalOptions o;
           o.bone_set = take(rig::parse_bone_set(bones));
-          if (binding != "contact" && binding != "nearest")
-            raise(usage_error("binding '" + binding + "': use contact or nearest"));
-          o.contact_aware = binding == "contact";
+          o.contact_aware = contact_binding(binding);
           o.weights.thread_count = threads;
           std::vector<eval::SkinningEvaluation> all;
           all.push_back(take(nogil([&]() -> Result<eval::SkinningEvaluation> {

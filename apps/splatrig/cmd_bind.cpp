@@ -95,15 +95,15 @@ int run_bind(const BindArgs& a) {
   if (!cloud) return report(cloud.status());
   Result<rig::Skeleton> skeleton = rig::read_skeleton_json(a.skeleton);
   if (!skeleton) return report(skeleton.status());
-  if (a.weights != "smooth" && a.weights != "hard")
-    return report(usage_error("--weights '" + a.weights + "': expected smooth or hard"));
+  Result<bool> smooth_weights = parse_weights_option(a.weights);
+  if (!smooth_weights) return report(smooth_weights.status());
   rig::AvatarBindOptions options;
   options.bone_set = *set;
   options.align = !a.no_align;
   options.contact_aware = *contact_aware;
   options.max_distance_m = a.max_distance;
   options.attachments = std::move(*attachments);
-  options.smooth_weights = a.weights == "smooth";
+  options.smooth_weights = *smooth_weights;
   options.thread_count = a.threads;
   Result<rig::BoundRig> bound = rig::bind_avatar(std::move(*cloud), std::move(*skeleton), options);
   if (!bound) {

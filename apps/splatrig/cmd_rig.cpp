@@ -114,8 +114,7 @@ int run_rig(const RigArgs& a) {
   o.view.threads = a.threads;
   o.threads = a.threads;
   if (Status s = o.validate(); !s) return report(s);
-  if (a.weights != "smooth" && a.weights != "hard")
-    return report(usage_error("--weights '" + a.weights + "': expected smooth or hard"));
+  if (Result<bool> w = parse_weights_option(a.weights); !w) return report(w.status());
   Result<bool> contact_aware = parse_binding_option(a.binding);
   if (!contact_aware) return report(contact_aware.status());
   o.contact_binding = *contact_aware;

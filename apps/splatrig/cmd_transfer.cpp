@@ -102,16 +102,16 @@ int run_transfer(const TransferArgs& a) {
   if (!(a.start >= 0) || !(a.end > a.start))
     return report(usage_error("--start/--end: need 0 <= start < end (seconds)"));
   if (a.fps < 0 || !std::isfinite(a.fps)) return report(usage_error("--fps must be > 0"));
-  const std::string ext = io::lower_extension(a.source);
-  const bool bvh = ext == ".bvh";
-  const bool gltf = ext == ".glb" || ext == ".gltf";
-  if ((bvh || gltf) && !a.side_by_side.empty())
+  const motion::SourceKind source_kind = motion::source_kind(a.source);
+  const bool video = source_kind == motion::SourceKind::kVideo;
+  const bool gltf = source_kind == motion::SourceKind::kGltf;
+  if (!video && !a.side_by_side.empty())
     return report(usage_error("--side-by-side needs a video source"));
   if (!gltf && !a.animation.empty())
     return report(usage_error("--animation is for glTF sources (.glb, .gltf)"));
   if (gltf && a.every > 0)
     return report(usage_error("--every is for BVH and video sources (glTF: --fps)"));
-  if (!bvh && !gltf && !a.map.empty())
+  if (video && !a.map.empty())
     return report(usage_error("--map is for BVH and glTF sources"));
   if (!a.side_by_side.empty())
     if (Result<io::AnimationKind> k = io::animation_kind(a.side_by_side); !k)
@@ -141,7 +141,7 @@ int run_transfer(const TransferArgs& a) {
     ro.smoothing_radius = a.smooth;
   }
   Result<pose::ModelKind> kind = pose::ModelKind::kPoseLandmarkFull;
-  if (!bvh && !gltf) kind = pose::parse_landmark_model(a.model);
+  if (video) kind = pose::parse_landmark_model(a.model);
   if (!kind) return report(kind.status());
   motion::SourceOptions so;
   so.start_s = a.start;

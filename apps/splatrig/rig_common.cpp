@@ -59,8 +59,7 @@ Status add_skin_weights(rig::RigData& rig, const std::string& weights_option, in
     rig.weights.reset();
     return Status::ok();
   }
-  if (weights_option != "smooth")
-    return usage_error("--weights '" + weights_option + "': expected smooth or hard");
+  if (Result<bool> smooth = parse_weights_option(weights_option); !smooth) return smooth.status();
   return rig::add_smooth_weights(rig, threads);
 }
 
@@ -151,6 +150,12 @@ io::Image side_by_side(const io::Image& video, const io::Image& avatar, int h) {
       std::copy(avatar.row(y), avatar.row(y) + avatar.width * 3, out.row(y) + vw * 3);
   }
   return out;
+}
+
+Result<bool> parse_weights_option(const std::string& value) {
+  if (value != "smooth" && value != "hard")
+    return usage_error("--weights '" + value + "': expected smooth or hard");
+  return value == "smooth";
 }
 
 Result<bool> parse_binding_option(const std::string& value) {

@@ -73,6 +73,9 @@ Result<std::vector<std::pair<std::string, io::Image>>> binding_pictures(const ri
 // right: transfer's source frame next to the avatar, pose's hard binding next to skinning.
 io::Image side_by_side(const io::Image& video, const io::Image& avatar, int h);
 
+// --weights VALUE: true for smooth, false for hard; kUsage else.
+Result<bool> parse_weights_option(const std::string& value);
+
 // --binding VALUE: true for contact (contact-aware binding), false for nearest; kUsage else.
 Result<bool> parse_binding_option(const std::string& value);
 

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <mutex>
 #include <system_error>
-#include <vector>
+#include <thread>
 
 namespace splatrig::detail {
 
@@ -23,17 +23,16 @@ class Pool {
  public:
   // Starts up to `threads` workers (fewer if the system refuses some).
   explicit Pool(std::size_t threads) {
-    for (std::size_t i = 0; i < threads; ++i) {
+    for (; size_ < threads; ++size_) {
       try {
-        workers_.emplace_back([this] { work(); });
+        std::thread([this] { work(); }).detach();  // they live as long as the process
       } catch (const std::system_error&) {
         break;
       }
     }
-    for (std::thread& t : workers_) t.detach();  // they live as long as the process
   }
 
-  std::size_t size() const { return workers_.size(); }
+  std::size_t size() const { return size_; }
 
   void run(std::size_t count, void (*task)(void*, std::size_t), void* context) {
     std::lock_guard<std::mutex> turn(turn_);  // one loop at a time
@@ -95,7 +94,7 @@ class Pool {
     }
   }
 
-  std::vector<std::thread> workers_;
+  std::size_t size_ = 0;  // workers started
   std::mutex turn_;
   std::mutex mutex_;  // guards what follows but next_
   std::condition_variable wake_, finished_;
