@@ -9,7 +9,7 @@ set -euo pipefail
 out=${1:-/tmp/splatrig_viewer_speed}
 build=${2:-build}
 shift 2 2>/dev/null || shift $# 
-counts=("${@:-100000 1000000}")
+counts=(${@:-100000 1000000})
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=$root/$build/bin/splatrig
 drive=$root/tests/handoff/viewer/drive_viewer.mjs
@@ -20,7 +20,7 @@ cat > "$out/motion.json" <<'JSON'
  {"commands": [{"joint": 11, "axis": "z", "angle": 80}, {"joint": 12, "axis": "z", "angle": -80}]},
  {"commands": [{"joint": 24, "axis": "x", "angle": -60}, {"joint": 26, "axis": "x", "angle": 50}]}]}
 JSON
-for n in ${counts[*]}; do
+for n in "${counts[@]}"; do
   d=$out/n$n
   mkdir -p "$d"
   if [[ ! -f $d/rig/rig.json ]]; then
@@ -38,7 +38,8 @@ for n in ${counts[*]}; do
 {"headless": false, "steps": [{"screenshot": "$out/player.png", "time": 0.75, "waitMs": 3000},
   {"screenshot": "$out/editor.png", "commands": [{"joint": 24, "axis": "x", "angle": -75}, {"joint": 26, "axis": "x", "angle": 45}, {"joint": 11, "axis": "y", "angle": 45}], "waitMs": 3000}]}
 JSON
-    node "$drive" "$url" "$d/shots.json" "$d/shots.out.json" --timeout-ms 600000 >/dev/null || true
+    node "$drive" "$url" "$d/shots.json" "$d/shots.out.json" --timeout-ms 600000 >/dev/null ||
+      echo "bench/viewer_speed.sh: the screenshots failed (see $d/shots.out.json)" >&2
   fi
   kill $pid; wait $pid || true
   node -e '
