@@ -435,8 +435,8 @@ cloud, and they keep it alive. Operations that make a new cloud (read, pose) ret
         py::arg("weights") = true, py::arg("threads") = 0,
         "Rigs an avatar to a given skeleton (a skeleton JSON file), as `splatrig bind`: aligns it "
         "(unless align=False), binds every Gaussian to a bone ('contact': the body part whose "
-        "surface it lies on; 'nearest': the nearest bone), and adds smooth weights. The cloud "
-        "is copied.");
+        "surface it lies on; 'nearest': the nearest bone; farther than max_distance metres past "
+        "every bone's thickness: unbound), and adds smooth weights. The cloud is copied.");
 
   // ---- motion -------------------------------------------------------------------------------
   py::class_<Motion>(m, "Motion", "A motion (splatrig.motion/1): frames of rotation commands, "

@@ -154,8 +154,8 @@ void add_bind_command(CLI::App& app, Action& run) {
       "bind",
       "Rig an avatar: align it to the skeleton (as `align`, unless --no-align), bind every "
       "Gaussian to a bone (contact-aware: the body part whose surface it lies on, see "
-      "--binding; farther than --max-distance from all bones: unbound, it stays put when "
-      "posed), and write the rig directory: avatar.ply (aligned), skeleton.json, binding.bin, "
+      "--binding; farther than --max-distance past every bone's thickness: unbound, it stays "
+      "put when posed), and write the rig directory: avatar.ply (aligned), skeleton.json, binding.bin, "
       "rig.json, and segmentation.png (a front render, one colour per bone, unbound grey) with "
       "its side and back views and contact.png. Prints Gaussians per bone and the unbound "
       "count (--json: as JSON).");
@@ -179,7 +179,9 @@ void add_bind_command(CLI::App& app, Action& run) {
                 "Skip the alignment: the avatar is already in the skeleton's frame (e.g. `synth "
                 "--skeleton`)");
   sub->add_option("--max-distance", args->max_distance,
-                  "Gaussians farther than this from every bone stay unbound, metres")
+                  "Gaussians farther than this from every bone, past the bone's thickness (the "
+                  "median distance of its Gaussians: a big head's cap, a coat's hem stay on), "
+                  "stay unbound, metres")
       ->capture_default_str();
   sub->add_option("--seg-size", args->seg_size, "Height of segmentation.png, pixels (width 3/4)")
       ->capture_default_str()

@@ -249,6 +249,40 @@ Result<Binding> bind_gaussians_reference(std::span<const float> pos,
   return binding;
 }
 
+Result<std::size_t> bind_within_reach(std::span<const float> pos,
+                                      std::span<const BoneSegment> bones,
+                                      std::span<const float> reach_m, Binding& binding) {
+  if (pos.size() != 3 * binding.size() || bones.size() != binding.bone_count ||
+      reach_m.size() != bones.size())
+    return usage_error("bind: " + std::to_string(pos.size() / 3) + " positions, " +
+                       std::to_string(bones.size()) + " bones and " +
+                       std::to_string(reach_m.size()) + " reaches for a binding of " +
+                       std::to_string(binding.size()) + " Gaussians on " +
+                       std::to_string(binding.bone_count) + " bones");
+  std::vector<SegmentConstants> seg;
+  for (const BoneSegment& b : bones) seg.push_back(constants_of(b));
+  std::size_t bound = 0;
+  for (std::size_t i = 0; i < binding.size(); ++i) {
+    if (binding.bone[i] != kUnbound) continue;
+    float best = INFINITY;
+    std::uint16_t best_k = kUnbound;
+    for (std::size_t k = 0; k < seg.size(); ++k) {
+      const SegmentConstants& c = seg[k];
+      const float d2 = distance_squared(pos[i * 3], pos[i * 3 + 1], pos[i * 3 + 2], c.ax, c.ay,
+                                        c.az, c.dx, c.dy, c.dz, c.inv_dd);
+      if (d2 < best && d2 <= reach_m[k] * reach_m[k]) {
+        best = d2;
+        best_k = static_cast<std::uint16_t>(k);
+      }
+    }
+    if (best_k != kUnbound) {
+      binding.bone[i] = best_k;
+      ++bound;
+    }
+  }
+  return bound;
+}
+
 // ---- binding.bin ----
 
 std::vector<std::byte> binding_to_bytes(const Binding& binding) {

@@ -378,9 +378,19 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
   BindOptions bo;
   bo.max_distance_m = o.max_distance_m;
   bo.thread_count = o.thread_count;
-  Result<Binding> nearest = bind_gaussians(cloud.pos, bone_segments(rest, set), set, bo);
+  const std::vector<BoneSegment> segments = bone_segments(rest, set);
+  Result<Binding> nearest = bind_gaussians(cloud.pos, segments, set, bo);
   if (!nearest) return nearest.status();
   ContactBinding out;
+  if (nearest->unbound_count() > 0) {  // a bone reaches max_distance_m past its thickness
+    Result<std::vector<float>> reach =
+        bone_thickness(cloud.pos, *nearest, skeleton, SmoothWeightOptions{}.min_thickness_m);
+    if (!reach) return reach.status();
+    for (float& r : *reach) r += o.max_distance_m;
+    Result<std::size_t> reached = bind_within_reach(cloud.pos, segments, *reach, *nearest);
+    if (!reached) return reached.status();
+    out.reached = *reached;
+  }
   out.binding = *nearest;
   out.ruled_out.assign(n, 0);
   out.contact_aware = o.contact_aware;

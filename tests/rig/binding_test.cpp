@@ -93,6 +93,35 @@ TEST(Bind, FloatersAreUnbound) {
   EXPECT_EQ(b->counts_per_bone().size(), 34u);
 }
 
+TEST(Bind, WithinReachBindsOnlyTheUnboundThatABoneReaches) {
+  testing::StickCloud s = testing::stick_cloud(testing::t_pose_skeleton(), 10, 0.02, 0, 4);
+  const std::vector<BoneSegment> seg = t_pose_segments(BoneSet::kTree);
+  // Gaussian 0 0.4 m in front of the first bone's middle, Gaussian 1 5 m to the left.
+  const Eigen::Vector3f mid0 = 0.5f * (seg[0].a + seg[0].b);
+  for (int a = 0; a < 3; ++a) s.cloud.pos[static_cast<std::size_t>(a)] = mid0[a];
+  s.cloud.pos[2] += 0.4f;
+  s.cloud.pos[3] = 5.0f;
+  Result<Binding> b = bind_gaussians(s.cloud.pos, seg, BoneSet::kTree, {0.3f, 0});
+  ASSERT_TRUE(b.is_ok());
+  ASSERT_EQ(b->bone[0], kUnbound);
+  ASSERT_EQ(b->bone[1], kUnbound);
+  const Binding before = *b;
+  std::vector<float> reach(seg.size(), 0.3f);
+  Result<std::size_t> none = bind_within_reach(s.cloud.pos, seg, reach, *b);
+  ASSERT_TRUE(none.is_ok()) << none.status().to_string();
+  EXPECT_EQ(*none, 0u);
+  EXPECT_EQ(b->bone, before.bone);
+  reach[0] = 0.45f;  // the first bone now reaches Gaussian 0, nothing reaches the floater
+  Result<std::size_t> one = bind_within_reach(s.cloud.pos, seg, reach, *b);
+  ASSERT_TRUE(one.is_ok());
+  EXPECT_EQ(*one, 1u);
+  EXPECT_EQ(b->bone[0], 0u);
+  EXPECT_EQ(b->bone[1], kUnbound);
+  for (std::size_t i = 2; i < b->size(); ++i) EXPECT_EQ(b->bone[i], before.bone[i]) << i;
+  reach.pop_back();
+  EXPECT_EQ(bind_within_reach(s.cloud.pos, seg, reach, *b).status().code(), ErrorCode::kUsage);
+}
+
 TEST(Bind, RejectsBadArguments) {
   const std::vector<BoneSegment> seg = t_pose_segments(BoneSet::kTree);
   const std::vector<float> pos = {0, 1, 0, 1};

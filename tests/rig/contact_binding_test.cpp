@@ -208,6 +208,24 @@ TEST(ContactBinding, IsotropicCloudsFallBackToTheNearestBone) {
   EXPECT_EQ(cb->changed, 0u);
 }
 
+TEST(ContactBinding, ABoneReachesPastItsThicknessFloatersStayUnbound) {
+  Person p = make_person(SyntheticPose::kA, 20'000);
+  p.human.cloud.pos[0] = 3.0f;  // Gaussian 0 a floater 3 m to the side
+  ContactBindOptions o;
+  o.max_distance_m = 0.1f;  // a quarter of this person's Gaussians are farther from every bone
+  Result<Binding> nearest = bind_gaussians(
+      p.human.cloud.pos, bone_segments(rig_joint_positions(p.skeleton), kDefaultBoneSet),
+      kDefaultBoneSet, {o.max_distance_m, 0});
+  ASSERT_TRUE(nearest.is_ok());
+  Result<ContactBinding> cb = bind_contact_aware(p.human.cloud, p.skeleton, kDefaultBoneSet, o);
+  ASSERT_TRUE(cb.is_ok()) << cb.status().to_string();
+  EXPECT_GT(nearest->unbound_count(), 1000u);
+  EXPECT_EQ(cb->binding.bone[0], kUnbound);
+  EXPECT_EQ(cb->reached + cb->binding.unbound_count(), nearest->unbound_count());
+  EXPECT_EQ(cb->binding.unbound_count(), 1u);  // the floater only
+  EXPECT_GT(agreement(p, cb->binding).share, 0.9);
+}
+
 TEST(ContactBinding, BadOptionsAreUsageErrors) {
   const Person p = make_person(SyntheticPose::kA, 2000);
   ContactBindOptions o;

@@ -75,6 +75,16 @@ Result<Binding> bind_gaussians_reference(std::span<const float> pos,
                                          std::span<const BoneSegment> bones, BoneSet set,
                                          const BindOptions& options = {});
 
+// The second chance of the Gaussians `binding` left unbound: each goes to the nearest bone whose
+// reach holds it (segment distance <= reach_m[k]; ties to the lower index), if any. Bound
+// Gaussians are unchanged. Contact-aware binding gives each bone the reach max_distance_m plus
+// its thickness, so the outer layer of a wide part (a cap on a big head, a coat on the torso)
+// stays on it while floaters stay unbound. Returns how many Gaussians it bound; usage_error
+// when the sizes disagree (reach_m has one entry per bone, pos is [binding.size(), 3]).
+Result<std::size_t> bind_within_reach(std::span<const float> pos,
+                                      std::span<const BoneSegment> bones,
+                                      std::span<const float> reach_m, Binding& binding);
+
 // Reorders the Gaussians of cloud and binding together by bone index, unbound last, stable
 // (original order kept within a bone). Posing then runs each bone's Gaussians as one batch, about
 // twice as fast as a cloud in arbitrary order (apply_bone_transforms works on any order and gives

@@ -53,7 +53,9 @@ struct ContactBindOptions {
   // false: nearest-bone binding only (binding.h), as `--binding nearest` asks; the result then
   // has an all-zero ruled_out mask and nothing else.
   bool contact_aware = true;
-  float max_distance_m = 0.25f;  // > 0: farther from every bone stays unbound (binding.h)
+  // > 0: farther than this past every bone's thickness (the median distance of its Gaussians)
+  // stays unbound (binding.h bind_within_reach)
+  float max_distance_m = 0.25f;
   // Lengths below are for a person of 1.75 m; they scale with the skeleton's height.
   float margin_m = 0.01f;
   float junction_m = 0.08f;
@@ -79,6 +81,7 @@ struct ContactBinding {
   // [N] bit region_bit(p): region p was ruled out and the Gaussian must not blend into it
   // (see 3.); kRigidBit: attached rigidly.
   std::vector<std::uint8_t> ruled_out;
+  std::size_t reached = 0;  // beyond max_distance_m but within a bone's reach (bind_within_reach)
   std::size_t changed = 0;        // bound to another body part than nearest-bone binding would
   std::size_t by_model = 0;       // ... of which by the part model (step 1)
   std::size_t by_patch = 0;       // ... moved by a surface patch's vote (step 2)

@@ -31,7 +31,7 @@ struct AvatarBindOptions {
   BoneSet bone_set = BoneSet::kHumanoid;
   bool align = true;  // fit the avatar to the skeleton (align_avatar); false: already in its frame
   bool contact_aware = true;     // bind_contact_aware; false: the nearest bone
-  float max_distance_m = 0.25f;  // farther from every bone stays unbound
+  float max_distance_m = 0.25f;  // farther past every bone's thickness stays unbound
   std::vector<Attachment> attachments;  // the user's (attachment.h)
   bool smooth_weights = true;           // add_smooth_weights
   int thread_count = 0;                 // <= 0: all cores; results do not depend on it
