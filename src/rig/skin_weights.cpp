@@ -21,7 +21,7 @@ constexpr std::size_t kMinGaussiansPerThread = 16384;
 // past them (debug builds assert).
 constexpr int kMaxGroupsPerEnd = 8;
 constexpr int kMaxMembers = 16;
-constexpr float kMaxZoneOfLength = 0.5f;  // a zone never reaches past the middle of a bone
+constexpr float kMaxZoneOfLength = 0.75f;  // a zone never reaches past 3/4 of a bone
 
 struct Segment {
   float ax, ay, az, dx, dy, dz, inv_dd;

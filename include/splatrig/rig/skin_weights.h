@@ -17,11 +17,13 @@
 // straight limb d = s_b, the distance past the joint plane; nearest-bone binding cuts along that
 // same plane), and the fraction that goes to n is
 //   a = 0.5 (1 - S(d / h)),  S(x) = x (3 - x^2) / 2 on [-1, 1] (a cubic smoothstep), ±1 outside,
-//   h = min(blend_factor * (r_b + r_n) / 2, 0.5 * min(length_b, length_n)),
+//   h = min(blend_factor * (r_b + r_n) / 2, 0.75 * min(length_b, length_n)),
 // r = a bone's thickness: the median distance of its hard-bound Gaussians to its segment (bones
-// without Gaussians use min_thickness_m); a zone never reaches past the middle of either bone
-// (the tree's short pelvis-hip bone meets the thigh at 90 degrees: without the cap its zone
-// would reach the inner mid-thigh). a is 0.5 at the bisector, and the same whichever of the
+// without Gaussians use min_thickness_m); a zone never reaches past three quarters of either
+// bone (the tree's short pelvis-hip bone meets the thigh at 90 degrees: without the cap its zone
+// would reach the inner mid-thigh; 0.75 rather than the middle lets a short spine or clavicle
+// bone blend as far as the GT skins do: the shared GT avatars' DQS means are 0-0.04 cm lower,
+// CesiumMan's walk 0.81-0.99 cm instead of 0.84-1.02). a is 0.5 at the bisector, and the same whichever of the
 // two bones a Gaussian was bound to, so weights are continuous across the binding's cut; it is
 // exactly 0 from d >= h on (a Gaussian farther from a joint than the zone keeps weight 1 on its
 // bone). Several groups at one joint (MediaPipe bones: the shoulder meets 11-12 and 11-23) share
