@@ -154,13 +154,17 @@ TEST(SkinningEvalShared, TableOnTheSharedAvatars) {
         EXPECT_GT(t.mean_m, 1e-3) << name << " " << p.name;
         EXPECT_LE(t.mean_m, 3e-3) << name << " " << p.name;
       }
-      // Goal: <= 1 cm mean for LBS/DQS. Reached on the T-pose avatars; CesiumMan's walk: 0.94-1.16
-      // cm with the humanoid rig (its weights, not its joints, leave most of it).
-      if (mesh_tpose) {
-        EXPECT_LE(m[1].mean_m, 0.01) << name << " " << p.name;
-        EXPECT_LE(m[2].mean_m, 0.01) << name << " " << p.name;
-      } else {
-        EXPECT_LE(m[1].mean_m, 0.03) << name << " " << p.name;
+      // Goal: <= 1 cm mean for LBS/DQS, reached on every avatar: CesiumMan's walk 0.80-0.99 cm
+      // since its cap is bound (the bones' reach) and blend zones may reach 3/4 of a bone
+      // (0.94-1.16 before).
+      EXPECT_LE(m[1].mean_m, 0.01) << name << " " << p.name;
+      EXPECT_LE(m[2].mean_m, 0.01) << name << " " << p.name;
+      // Goal: <= 0.5 % open (DQS). Reached on every T-pose avatar pose (0.02-0.26 %) but
+      // animeboy's arms overhead (1.69 %: its armpits); CesiumMan's walk 1.58-1.94 %, where even
+      // the true weights leave 0.62-1.09 % (the clip's joint translations, its toes).
+      const bool armpits = std::string(name) == "animeboy_vroid" && p.name == "arms_overhead";
+      if (mesh_tpose && !armpits) {
+        EXPECT_LE(m[2].gap_fraction, 0.005) << name << " " << p.name;
       }
       // Near bent joints smooth skinning is closer than hard binding (goal: 2x).
       EXPECT_LT(m[1].near_mean_m, m[0].near_mean_m) << name << " " << p.name;
