@@ -6,13 +6,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <map>
-#include <mutex>
 #include <sstream>
 
-#include "splatrig/core/parallel_for.h"
+#include "float_scan.h"
 #include "splatrig/core/sh.h"
 #include "splatrig/core/transform.h"
 #include "splatrig/io/gltf_document.h"
@@ -62,39 +60,6 @@ Status not_finite(std::size_t i, const char* what) {
   return usage_error("Gaussian " + std::to_string(i) + ": " + what + " is not finite");
 }
 
-// The index of the first value that is infinite or NaN (its exponent bits all set), or count.
-// Branch-free over blocks so that it vectorises.
-std::size_t first_non_finite(const float* v, std::size_t count) {
-  constexpr std::uint32_t kExponent = 0x7F800000u;
-  constexpr std::size_t kBlock = 256;
-  for (std::size_t start = 0; start < count; start += kBlock) {
-    const std::size_t end = std::min(count, start + kBlock);
-    std::uint32_t any = 0;
-    for (std::size_t i = start; i < end; ++i) {
-      std::uint32_t bits;
-      std::memcpy(&bits, v + i, sizeof bits);
-      any |= static_cast<std::uint32_t>((bits & kExponent) == kExponent);
-    }
-    if (any != 0)
-      for (std::size_t i = start; i < end; ++i)
-        if (!std::isfinite(v[i])) return i;
-  }
-  return count;
-}
-
-// first_non_finite over threads: the lowest index any chunk finds.
-std::size_t first_non_finite_parallel(const float* v, std::size_t count) {
-  std::mutex mutex;
-  std::size_t first = count;
-  detail::parallel_for(count, 0, std::size_t{1} << 18, [&](std::size_t begin, std::size_t end) {
-    const std::size_t at = begin + first_non_finite(v + begin, end - begin);
-    if (at == end) return;
-    const std::lock_guard<std::mutex> lock(mutex);
-    first = std::min(first, at);
-  });
-  return first;
-}
-
 }  // namespace
 
 Result<int> gltf_add_splats(GltfWriter& w, const GaussianCloud& c, const std::string& name) {
@@ -127,7 +92,7 @@ Result<int> gltf_add_splats(GltfWriter& w, const GaussianCloud& c, const std::st
   Status first_error;
   const auto borrowed_view = [&w, &first_error](const FloatArray& values, std::size_t floats,
                                                 const char* what, int stride) {
-    if (const std::size_t at = first_non_finite_parallel(values.data(), values.size());
+    if (const std::size_t at = detail::first_non_finite(values);
         at < values.size() && first_error)
       first_error = not_finite(at / floats, what);
     return w.add_view(std::as_bytes(std::span(values.data(), values.size())), kGltfArrayBuffer,

@@ -14,6 +14,7 @@
 #include <numeric>
 #include <optional>
 
+#include "float_scan.h"
 #include "image_codecs.h"
 #include "sog_codebooks.h"
 #include "splatrig/core/parallel_for.h"
@@ -401,12 +402,9 @@ Result<std::vector<std::pair<std::string, std::vector<std::byte>>>> encode_sog(
   if (n == 0) return usage_error("SOG cannot hold an empty cloud");
   for (const FloatArray* a : {&cloud.pos, &cloud.log_scale, &cloud.quat_wxyz, &cloud.opacity_logit,
                               &cloud.sh_dc, &cloud.sh_rest}) {
-    const auto it = std::find_if(a->begin(), a->end(), [](float v) { return !std::isfinite(v); });
-    if (it != a->end()) {
-      const std::size_t per = a->size() / n;
-      return usage_error("Gaussian " + std::to_string(static_cast<std::size_t>(it - a->begin()) / per) +
+    if (const std::size_t at = detail::first_non_finite(*a); at < a->size())
+      return usage_error("Gaussian " + std::to_string(at / (a->size() / n)) +
                          " has a non-finite value; SOG cannot hold it");
-    }
   }
   const int width = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n)) / 4.0)) * 4;
   const int height =

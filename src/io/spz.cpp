@@ -10,6 +10,7 @@
 #include <cstring>
 #include <limits>
 
+#include "float_scan.h"
 #include "opacity_byte.h"
 #include "splatrig/core/byte_codec.h"
 #include "splatrig/core/parallel_for.h"
@@ -397,10 +398,10 @@ Status write_spz(const GaussianCloud& c, std::FILE* out, const SpzWriteOptions& 
   // NaN anywhere, and positions that 24 bits cannot hold even with no fractional bits.
   const auto check = [&](const FloatArray& values, std::size_t per, const char* what,
                          bool finite) -> Status {
-    for (std::size_t i = 0; i < values.size(); ++i)
-      if (std::isnan(values[i]) || (finite && !std::isfinite(values[i])))
-        return usage_error("spz: Gaussian " + std::to_string(i / per) + ": " + what +
-                           " is not finite");
+    const std::size_t at = finite ? detail::first_non_finite(values) : detail::first_nan(values);
+    if (at < values.size())
+      return usage_error("spz: Gaussian " + std::to_string(at / per) + ": " + what +
+                         " is not finite");
     return Status::ok();
   };
   for (Status s : {check(c.pos, 3, "position", true), check(c.log_scale, 3, "scale", false),
