@@ -155,10 +155,10 @@ void add_bind_command(CLI::App& app, Action& run) {
       "Rig an avatar: align it to the skeleton (as `align`, unless --no-align), bind every "
       "Gaussian to a bone (contact-aware: the body part whose surface it lies on, see "
       "--binding; farther than --max-distance past every bone's thickness: unbound, it stays "
-      "put when posed), and write the rig directory: avatar.ply (aligned), skeleton.json, binding.bin, "
-      "rig.json, and segmentation.png (a front render, one colour per bone, unbound grey) with "
-      "its side and back views and contact.png. Prints Gaussians per bone and the unbound "
-      "count (--json: as JSON).");
+      "put when posed), and write the rig directory: avatar.ply (aligned), skeleton.json, "
+      "binding.bin, rig.json, and segmentation.png (a front render, one colour per bone, "
+      "unbound grey) with its side and back views and contact.png. Prints Gaussians per bone "
+      "and the unbound count (--json: as JSON).");
   sub->add_option("AVATAR", args->avatar, "Input splat file (.ply, .compressed.ply, .splat, .glb, .gltf)")
       ->required();
   sub->add_option("SKELETON", args->skeleton,

@@ -35,7 +35,8 @@ std::size_t first_in(const float* v, std::size_t count) {
   for (std::size_t start = 0; start < count; start += kBlock) {
     const std::size_t end = std::min(count, start + kBlock);
     std::uint32_t any = 0;
-    for (std::size_t i = start; i < end; ++i) any |= static_cast<std::uint32_t>(Test::hit(bits_of(v[i])));
+    for (std::size_t i = start; i < end; ++i)
+      any |= static_cast<std::uint32_t>(Test::hit(bits_of(v[i])));
     if (any != 0)
       for (std::size_t i = start; i < end; ++i)
         if (Test::hit(bits_of(v[i]))) return i;
@@ -63,6 +64,8 @@ std::size_t first_non_finite(std::span<const float> values) {
   return first_parallel<NonFinite>(values);
 }
 
-std::size_t first_nan(std::span<const float> values) { return first_parallel<NaN>(values); }
+std::size_t first_nan(std::span<const float> values) {
+  return first_parallel<NaN>(values);
+}
 
 }  // namespace splatrig::io::detail

@@ -92,8 +92,7 @@ Result<int> gltf_add_splats(GltfWriter& w, const GaussianCloud& c, const std::st
   Status first_error;
   const auto borrowed_view = [&w, &first_error](const FloatArray& values, std::size_t floats,
                                                 const char* what, int stride) {
-    if (const std::size_t at = detail::first_non_finite(values);
-        at < values.size() && first_error)
+    if (const std::size_t at = detail::first_non_finite(values); at < values.size() && first_error)
       first_error = not_finite(at / floats, what);
     return w.add_view(std::as_bytes(std::span(values.data(), values.size())), kGltfArrayBuffer,
                       stride);

@@ -81,10 +81,10 @@ struct ContactBinding {
   // [N] bit region_bit(p): region p was ruled out and the Gaussian must not blend into it
   // (see 3.); kRigidBit: attached rigidly.
   std::vector<std::uint8_t> ruled_out;
-  std::size_t reached = 0;  // beyond max_distance_m but within a bone's reach (bind_within_reach)
-  std::size_t changed = 0;        // bound to another body part than nearest-bone binding would
-  std::size_t by_model = 0;       // ... of which by the part model (step 1)
-  std::size_t by_patch = 0;       // ... moved by a surface patch's vote (step 2)
+  std::size_t reached = 0;   // beyond max_distance_m but within a bone's reach (bind_within_reach)
+  std::size_t changed = 0;   // bound to another body part than nearest-bone binding would
+  std::size_t by_model = 0;  // ... of which by the part model (step 1)
+  std::size_t by_patch = 0;  // ... moved by a surface patch's vote (step 2)
   std::vector<Attachment> props;  // detected (step 4), applied to binding and ruled_out
   bool contact_aware = true;      // as asked (ContactBindOptions::contact_aware)
   bool normals_used = true;
