@@ -12,7 +12,6 @@ namespace splatrig::io::detail {
 
 namespace {
 
-constexpr std::uint32_t kExponent = 0x7F800000u;
 constexpr std::size_t kBlock = 256;
 constexpr std::size_t kMinPerThread = std::size_t{1} << 18;
 
@@ -22,12 +21,12 @@ inline std::uint32_t bits_of(float v) {
   return bits;
 }
 
-// Infinite or NaN: every exponent bit set. NaN: that and a non-zero mantissa.
+// Infinite or NaN. NaN: every exponent bit set and a non-zero mantissa.
 struct NonFinite {
-  static bool hit(std::uint32_t bits) { return (bits & kExponent) == kExponent; }
+  static bool hit(std::uint32_t bits) { return non_finite_bits(bits); }
 };
 struct NaN {
-  static bool hit(std::uint32_t bits) { return (bits & 0x7FFFFFFFu) > kExponent; }
+  static bool hit(std::uint32_t bits) { return (bits & 0x7FFFFFFFu) > 0x7F800000u; }
 };
 
 template <class Test>

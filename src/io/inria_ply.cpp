@@ -1,5 +1,6 @@
 #include "splatrig/io/inria_ply.h"
 
+#include "float_scan.h"
 #include "splatrig/core/parallel_for.h"
 #include "splatrig/io/stream_write.h"
 
@@ -27,9 +28,7 @@ struct Field {
   std::size_t stride = 0;      // floats between consecutive Gaussians
 };
 
-bool is_finite_bits(float v) {
-  return (std::bit_cast<std::uint32_t>(v) & 0x7f800000u) != 0x7f800000u;
-}
+bool is_finite_bits(float v) { return !detail::non_finite_bits(std::bit_cast<std::uint32_t>(v)); }
 
 // f_rest_<k> → k; -1 if the name is not of that form.
 int f_rest_index(std::string_view name) {
@@ -260,7 +259,7 @@ Status read_binary(const PlyHeader& h, const PlyElement& e, std::span<const std:
           for (std::size_t i = 0; i < b1 - b0; ++i) {
             std::uint32_t bits;
             std::memcpy(&bits, src + i * row_bytes, sizeof bits);
-            bad |= static_cast<std::uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+            bad |= static_cast<std::uint32_t>(detail::non_finite_bits(bits));
             dst[i * f.stride] = std::bit_cast<float>(bits);
           }
         } else {
@@ -289,7 +288,7 @@ Status read_binary(const PlyHeader& h, const PlyElement& e, std::span<const std:
       for (std::size_t w = 0; w < words; ++w) {
         std::uint32_t bits;
         std::memcpy(&bits, src + w * 4, sizeof bits);
-        bad |= static_cast<std::uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+        bad |= static_cast<std::uint32_t>(detail::non_finite_bits(bits));
       }
       if (bad || has_zero_quat(b0, b1)) [[unlikely]]
         return check(b0, b1);
@@ -298,7 +297,7 @@ Status read_binary(const PlyHeader& h, const PlyElement& e, std::span<const std:
   };
   ChunkError first;
   std::mutex first_mutex;
-  detail::parallel_for(c.size(), 0, 16384, [&](std::size_t row_begin, std::size_t row_end) {
+  splatrig::detail::parallel_for(c.size(), 0, 16384, [&](std::size_t row_begin, std::size_t row_end) {
     ChunkError found = canonical ? decode_canonical(row_begin, row_end)
                                  : decode_fields(row_begin, row_end);
     if (found.status) return;
