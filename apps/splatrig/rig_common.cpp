@@ -204,6 +204,10 @@ std::string contact_summary(const rig::ContactBinding& c) {
                 "nearest bone's (%zu by the part surfaces, %zu by surface patches; %.0f + %.0f ms)",
                 c.changed, c.by_model, c.by_patch, c.model_ms, c.patch_ms);
   std::string out = line;
+  if (c.reached > 0)
+    out += "\nreach: " + std::to_string(c.reached) +
+           " Gaussians farther than --max-distance from every bone, but within a bone's reach "
+           "(max distance + its thickness), are bound to it";
   for (const rig::Attachment& a : c.props)
     out += "\nprop: " + std::to_string(a.gaussians) + " Gaussians held by the " +
            rig::joint_name(a.joint) + " (a compact cluster off every body surface), rigid with it";
@@ -221,7 +225,8 @@ nlohmann::ordered_json props_json(const std::vector<rig::Attachment>& props) {
 }  // namespace
 
 nlohmann::ordered_json contact_json(const rig::ContactBinding& c) {
-  return {{"changed", c.changed},
+  return {{"reached", c.reached},
+          {"changed", c.changed},
           {"by_model", c.by_model},
           {"by_patch", c.by_patch},
           {"normals_used", c.normals_used},

@@ -85,8 +85,9 @@ void add_binding_options(CLI::App* sub, std::string& binding, std::vector<std::s
 // Parses every --attach specification (rig/attachment.h); the first error.
 Result<std::vector<rig::Attachment>> parse_attachments(const std::vector<std::string>& specs);
 
-// The contact-aware binding's figures for reports: one line, and a JSON object {"changed",
-// "by_model", "by_patch", "normals_used", "flat_fraction", "model_ms", "patch_ms"}.
+// The contact-aware binding's figures for reports: a line (and one per reach or prop), and a
+// JSON object {"reached", "changed", "by_model", "by_patch", "normals_used", "flat_fraction",
+// "model_ms", "patch_ms", "props"}.
 std::string contact_summary(const rig::ContactBinding& contact);
 nlohmann::ordered_json contact_json(const rig::ContactBinding& contact);
 
