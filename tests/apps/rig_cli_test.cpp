@@ -217,8 +217,8 @@ TEST_F(RigCli, BindWritesARigWhoseBonesMatchTheBodyParts) {
 // A tight --max-distance leaves Gaussians beyond it; those within a bone's reach (that distance
 // plus the bone's thickness) are bound after all, and bind says how many, in text and JSON.
 TEST_F(RigCli, BindReportsTheGaussiansABoneReachedPastTheMaxDistance) {
-  const auto d = run_cli({"bind", avatar, skeleton, "-o", rig, "--no-align", "--json",
-                          "--seg-size", "64", "--max-distance", "0.05"});
+  const auto d = run_cli({"bind", avatar, skeleton, "-o", rig, "--no-align", "--json", "--seg-size",
+                          "64", "--max-distance", "0.05"});
   ASSERT_EQ(d.exit_code, 0) << d.err;
   const auto doc = nlohmann::json::parse(d.out);
   const std::size_t reached = doc["contact"]["reached"].get<std::size_t>();
@@ -226,14 +226,14 @@ TEST_F(RigCli, BindReportsTheGaussiansABoneReachedPastTheMaxDistance) {
   EXPECT_GT(reached, 0u);  // 691 measured
   EXPECT_GT(unbound, 0u);  // 1451: the synthetic torso is wider than 5 cm + its median
   EXPECT_LT(unbound + reached, kCount);
-  const auto text = run_cli({"bind", avatar, skeleton, "-o", rig, "--no-align", "--seg-size",
-                             "64", "--max-distance", "0.05"});
+  const auto text = run_cli({"bind", avatar, skeleton, "-o", rig, "--no-align", "--seg-size", "64",
+                             "--max-distance", "0.05"});
   ASSERT_EQ(text.exit_code, 0) << text.err;
   EXPECT_NE(text.out.find("reach: " + std::to_string(reached) + " Gaussians"), std::string::npos)
       << text.out;
   // At the default 0.25 m nothing is that far: no reach line, 0 in JSON.
-  const auto def = run_cli({"bind", avatar, skeleton, "-o", rig, "--no-align", "--json",
-                            "--seg-size", "64"});
+  const auto def =
+      run_cli({"bind", avatar, skeleton, "-o", rig, "--no-align", "--json", "--seg-size", "64"});
   ASSERT_EQ(def.exit_code, 0) << def.err;
   EXPECT_EQ(nlohmann::json::parse(def.out)["contact"]["reached"], 0);
 }
