@@ -12,6 +12,7 @@
 #include <map>
 #include <numeric>
 
+#include "normal_orientation.h"
 #include "part_model.h"
 #include "splatrig/core/landmark_ids.h"
 #include "splatrig/core/parallel_for.h"
@@ -29,6 +30,8 @@ constexpr float kCostReach = 0.25f;  // a part counts for a Gaussian within this
 constexpr float kFlatRatioLog = -0.916290732f;  // log(0.4)
 constexpr float kCutDiskThickness = 1.6f;       // cut disk radius, in root-bone thicknesses
 constexpr float kSkinAreaM2 = 1.9f;             // a 1.75 m person's skin
+constexpr float kAirVoxel = 0.01f;  // open-air grid cells (normal_orientation.h), or 1.8 spacings
+constexpr float kDiscReach = 1.5f;              // a flat Gaussian's disc, in its middle scales
 constexpr double kClosedArmDeg = 40.0;          // an arm this near straight down closes the armpit
 constexpr float kSeamAlongLimb = 0.25f;         // a seam lies around the limb's first quarter
 constexpr double kPropBeyondHand = 1.25;  // a prop reaches this many palm lengths from the wrist
@@ -46,8 +49,9 @@ Status check_options(const ContactBindOptions& o) {
   if (!positive(o.max_distance_m))
     return usage_error("contact binding: max distance must be a finite number > 0");
   if (!positive(o.margin_m) || !positive(o.junction_m) || !(o.normal_weight_m >= 0.0f) ||
-      !std::isfinite(o.normal_weight_m))
-    return usage_error("contact binding: margin and junction must be > 0, the normal weight >= 0");
+      !std::isfinite(o.normal_weight_m) || !(o.facing_m >= 0.0f) || !std::isfinite(o.facing_m))
+    return usage_error(
+        "contact binding: margin and junction must be > 0, the normal and facing weights >= 0");
   if (o.iterations < 1 || o.iterations > 8)
     return usage_error("contact binding: iterations must be 1..8");
   if (!(o.patch_share > 0.5f && o.patch_share <= 1.0f))
@@ -83,6 +87,7 @@ struct Decider {
   const PartModel& model;
   std::span<const float> pos, normal;
   std::span<const std::uint8_t> flat;
+  std::span<const std::uint8_t> sure;  // [N] 1: the normal is known to point outwards
   std::array<Eigen::Vector3d, kRigJointCount> rest;
   float cost_reach = kCostReach, margin = 0.01f, junction = 0.08f;
   // Per region the limb's root bone (the attachment joint to the next joint down: upper arm,
@@ -130,7 +135,7 @@ struct Decider {
       d2[k] = detail::segment_distance_squared(f, p);
       if (d2[k] >= reach2) continue;
       float& c = cost[static_cast<std::size_t>(f.part)];
-      c = std::min(c, model.surface_cost(static_cast<int>(k), p, n));
+      c = std::min(c, model.surface_cost(static_cast<int>(k), p, n, sure[i] != 0));
     }
     static constexpr BodyRegion kRivals[] = {BodyRegion::kTorso, BodyRegion::kLeftArm,
                                              BodyRegion::kRightArm, BodyRegion::kLeftLeg,
@@ -179,6 +184,21 @@ struct Decider {
       }
     }
     return best_k;
+  }
+
+  // The part model's cost of Gaussian i for a part: the least over its bones within reach
+  // (infinity if none is).
+  float part_cost(std::size_t i, BodyRegion part) const {
+    const float* p = &pos[3 * i];
+    const float* n = flat[i] ? &normal[3 * i] : nullptr;
+    float c = std::numeric_limits<float>::infinity();
+    for (std::size_t k = 0; k < model.frame.size(); ++k) {
+      const detail::BoneFrame& f = model.frame[k];
+      if (f.part != part || detail::segment_distance_squared(f, p) >= cost_reach * cost_reach)
+        continue;
+      c = std::min(c, model.surface_cost(static_cast<int>(k), p, n, sure[i] != 0));
+    }
+    return c;
   }
 
   // Nearest bone of one part (kUnbound if the part has none).
@@ -412,11 +432,51 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
   detail::PartModelOptions mo;
   mo.scale = scale;
   mo.normal_weight_m = o.normal_weight_m;
+  mo.facing_m = o.facing_m;
   PartModel model = detail::make_part_model(skeleton, set, mo);
+
+  // The surface graph, cut where the limbs meet the torso, and the normals turned outwards
+  // (normal_orientation.h).
+  Result<std::vector<float>> thickness = bone_thickness(cloud.pos, *nearest, skeleton, 0.005f);
+  if (!thickness) return thickness.status();
+  const std::vector<detail::CutDisk> cuts = cut_disks(set, rest, *thickness);
+  detail::SurfaceGraphOptions go;
+  // Neighbours within about 3.5 sample spacings (a person's skin is about 1.9 m^2 at 1.75 m):
+  // 1.5 cm at 100k Gaussians, less for denser clouds, so that a neighbourhood stays ~10-30.
+  const float spacing = std::sqrt(kSkinAreaM2 * scale * scale / static_cast<float>(n));
+  go.radius_m = std::min(0.015f * scale, 3.5f * spacing);
+  go.plane_tolerance_m = 0.1f * go.radius_m;
+  go.thread_count = o.thread_count;
+  const detail::SurfaceGraph graph = detail::surface_graph(cloud.pos, normal, flat, cuts, go);
+  std::vector<std::uint8_t> sure;  // [N] 1 where the outward sign is known
+  {
+    std::vector<float> hint(n, 0.0f), disc(n, 0.0f);
+    splatrig::detail::parallel_for(
+        n, o.thread_count, kMinPerThread, [&](std::size_t begin, std::size_t end) {
+          for (std::size_t i = begin; i < end; ++i) {
+            const std::uint16_t b = nearest->bone[i];
+            if (!flat[i]) continue;
+            if (b != kUnbound)
+              hint[i] =
+                  detail::local_coords(model.frame[b], &cloud.pos[3 * i], &normal[3 * i]).facing;
+            // The disc's radius: its middle scale (the thinnest is the normal).
+            const float* ls = &cloud.log_scale[3 * i];
+            const float mid =
+                std::max(std::min(ls[0], ls[1]), std::min(std::max(ls[0], ls[1]), ls[2]));
+            disc[i] = kDiscReach * std::exp(mid);
+          }
+        });
+    const std::vector<std::int8_t> open = detail::open_side(
+        cloud.pos, normal, flat, disc, std::max(kAirVoxel * scale, 1.8f * spacing));
+    out.flipped = detail::orient_normals(graph, normal, flat, open, hint, sure);
+    for (const std::int8_t v : open) out.open_air += v != 0;
+    for (const std::uint8_t v : sure) out.oriented += v;
+  }
   Decider decider{model,
                   cloud.pos,
                   normal,
                   flat,
+                  sure,
                   rest,
                   kCostReach * scale,
                   o.margin_m * scale,
@@ -470,18 +530,7 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
 
   if (o.patches) {
     const auto t1 = std::chrono::steady_clock::now();
-    Result<std::vector<float>> thickness = bone_thickness(cloud.pos, *nearest, skeleton, 0.005f);
-    if (!thickness) return thickness.status();
-    const std::vector<detail::CutDisk> cuts = cut_disks(set, rest, *thickness);
-    detail::SurfaceGraphOptions go;
-    // Neighbours within about 3.5 sample spacings (a person's skin is about 1.9 m^2 at 1.75 m):
-    // 1.5 cm at 100k Gaussians, less for denser clouds, so that a neighbourhood stays ~10-30.
-    const float spacing = std::sqrt(kSkinAreaM2 * scale * scale / static_cast<float>(n));
-    go.radius_m = std::min(0.015f * scale, 3.5f * spacing);
-    go.plane_tolerance_m = 0.1f * go.radius_m;
-    go.thread_count = o.thread_count;
-    const std::vector<std::uint32_t> comp =
-        detail::surface_components(cloud.pos, normal, flat, cuts, go);
+    const std::vector<std::uint32_t> comp = detail::surface_components(graph);
     // Part counts of the large patches (compact ids by root).
     std::vector<std::uint32_t> size(n, 0);
     for (std::size_t i = 0; i < n; ++i) ++size[comp[i]];
@@ -518,6 +567,9 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
       const BodyRegion to = static_cast<BodyRegion>(majority[c]);
       const BodyRegion from = model.frame[out.binding.bone[i]].part;
       if (!are_rivals(from, to)) continue;
+      // A patch does not overrule the part model where the model is sure: a patch can run from
+      // the flank round a closed armpit's fold onto the arm, where no cut disk lies.
+      if (decider.part_cost(i, to) > decider.part_cost(i, from) + decider.margin) continue;
       const std::uint16_t bone = decider.nearest_of_part(i, to);
       if (bone == kUnbound) continue;
       out.binding.bone[i] = bone;

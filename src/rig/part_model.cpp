@@ -129,8 +129,10 @@ LocalCoords local_coords(const BoneFrame& f, const float* p, const float* normal
   if (!(sector >= 0.0f)) sector = 0.0f;
   if (sector >= static_cast<float>(kSectors)) sector -= static_cast<float>(kSectors);
   c.sector = sector;
-  if (normal != nullptr && c.rho > 0.0f)
-    c.align = std::fabs(normal[0] * rx + normal[1] * ry + normal[2] * rz) / c.rho;
+  if (normal != nullptr && c.rho > 0.0f) {
+    c.facing = (normal[0] * rx + normal[1] * ry + normal[2] * rz) / c.rho;
+    c.align = std::fabs(c.facing);
+  }
   return c;
 }
 
@@ -164,10 +166,13 @@ float PartModel::surface_distance(int bone, const float* p) const {
   return c.rho - radius_at(bone, c);
 }
 
-float PartModel::surface_cost(int bone, const float* p, const float* normal) const {
+float PartModel::surface_cost(int bone, const float* p, const float* normal, bool sure) const {
   const LocalCoords c = local_coords(frame[static_cast<std::size_t>(bone)], p, normal);
   const float cost = std::fabs(c.rho - radius_at(bone, c));
-  return normal != nullptr ? cost + normal_weight_m * (1.0f - c.align) : cost;
+  if (normal == nullptr) return cost;
+  // An outward normal pointing at the bone: the surface faces this part from outside.
+  if (sure && c.facing < kFacingInward) return cost + facing_m;
+  return cost + normal_weight_m * (1.0f - c.align);
 }
 
 PartModel make_part_model(const Skeleton& skeleton, BoneSet set, const PartModelOptions& o) {
@@ -176,6 +181,7 @@ PartModel make_part_model(const Skeleton& skeleton, BoneSet set, const PartModel
   PartModel m;
   m.bin_m = 0.005f * o.scale;
   m.normal_weight_m = o.normal_weight_m * o.scale;
+  m.facing_m = o.facing_m * o.scale;
   m.frame.resize(bones.size());
   m.radius.resize(bones.size());
   for (std::size_t k = 0; k < bones.size(); ++k) {

@@ -42,6 +42,7 @@ struct LocalCoords {
   float rho = 0;     // distance to the segment (the clamped projection)
   float sector = 0;  // continuous sector index in [0, kSectors)
   float align = 0;   // |normal . radial direction|, 0 without a normal
+  float facing = 0;  // normal . radial direction (signed), 0 without a normal
 };
 
 LocalCoords local_coords(const BoneFrame& f, const float* p, const float* normal);
@@ -49,9 +50,14 @@ LocalCoords local_coords(const BoneFrame& f, const float* p, const float* normal
 // Squared distance to the bone segment, the binding's formula (binding.h).
 float segment_distance_squared(const BoneFrame& f, const float* p);
 
+// A Gaussian whose outward normal (normal_orientation.h) points at a bone this much or more
+// (normal . radial <= -0.5) lies on a surface facing that part from outside.
+inline constexpr float kFacingInward = -0.5f;
+
 struct PartModelOptions {
   float scale = 1.0f;  // lengths below are for a 1.75 m person, times scale
   float normal_weight_m = 0.02f;
+  float facing_m = 0.02f;  // cost added for a surface facing the part from outside
 };
 
 struct PartModel {
@@ -59,9 +65,11 @@ struct PartModel {
   std::vector<std::vector<float>> radius;  // [bones][stations * kSectors], metres
   float bin_m = 0.005f;
   float normal_weight_m = 0.02f;
+  float facing_m = 0.02f;
 
-  // |rho - r| + normal_weight_m (1 - align) (the normal term only with a normal).
-  float surface_cost(int bone, const float* p, const float* normal) const;
+  // |rho - r| + normal_weight_m (1 - align) (the normal term only with a normal; facing_m
+  // instead where the outward normal points at the bone, facing <= kFacingInward).
+  float surface_cost(int bone, const float* p, const float* normal, bool sure = true) const;
   // Signed distance to the bone's modelled surface (rho - r): < 0 inside.
   float surface_distance(int bone, const float* p) const;
   // The modelled radius at a Gaussian's local coordinates (bilinear in t and theta).

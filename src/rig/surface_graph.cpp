@@ -12,7 +12,6 @@ namespace splatrig::rig::detail {
 namespace {
 
 constexpr std::size_t kMinPerThread = 4096;
-constexpr std::uint32_t kNone = 0xFFFFFFFFu;
 constexpr int kMaxNeighbours = 16;
 
 inline std::uint64_t cell_key(std::int32_t x, std::int32_t y, std::int32_t z) {
@@ -64,11 +63,9 @@ std::uint32_t find(std::vector<std::uint32_t>& parent, std::uint32_t i) {
 
 }  // namespace
 
-std::vector<std::uint32_t> surface_components(std::span<const float> pos,
-                                              std::span<const float> normal,
-                                              std::span<const std::uint8_t> flat,
-                                              std::span<const CutDisk> cuts,
-                                              const SurfaceGraphOptions& o) {
+SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> normal,
+                           std::span<const std::uint8_t> flat, std::span<const CutDisk> cuts,
+                           const SurfaceGraphOptions& o) {
   const std::size_t n = pos.size() / 3;
   const int k_max = std::clamp(o.neighbours, 1, kMaxNeighbours);
   // Grid of the flat Gaussians (the others join nothing), cells of half the radius, sorted by
@@ -111,7 +108,7 @@ std::vector<std::uint32_t> surface_components(std::span<const float> pos,
   // neighbourhoods (a translation keeps the order of the keys), so every row's range is found by
   // moving a cursor forwards: a walk over the cells per row, no search per cell. Rows nearest
   // the cell first, so that the k nearest fill early and later candidates are mostly refused.
-  std::vector<std::uint32_t> join(n * static_cast<std::size_t>(k_max), kNone);
+  std::vector<std::uint32_t> join(n * static_cast<std::size_t>(k_max), kNoJoin);
   const float r2 = o.radius_m * o.radius_m;
   constexpr std::size_t kRows = (2 * kReach + 1) * (2 * kReach + 1);
   std::array<std::array<std::int32_t, 2>, kRows> row_offset{};
@@ -190,14 +187,23 @@ std::vector<std::uint32_t> surface_components(std::span<const float> pos,
           }
         }
       });
+  SurfaceGraph g;
+  g.k = k_max;
+  g.join = std::move(join);
+  return g;
+}
+
+std::vector<std::uint32_t> surface_components(const SurfaceGraph& g,
+                                              std::span<const std::uint8_t> label) {
+  const std::size_t n = g.size(), k = static_cast<std::size_t>(g.k);
   // Union by the smaller index: every root is its component's smallest Gaussian.
   std::vector<std::uint32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0u);
   for (std::size_t i = 0; i < n; ++i)
-    for (int b = 0; b < k_max; ++b) {
-      const std::uint32_t j =
-          join[i * static_cast<std::size_t>(k_max) + static_cast<std::size_t>(b)];
-      if (j == kNone) break;
+    for (std::size_t b = 0; b < k; ++b) {
+      const std::uint32_t j = g.join[i * k + b];
+      if (j == kNoJoin) break;
+      if (!label.empty() && label[i] != label[j]) continue;
       const std::uint32_t ri = find(parent, static_cast<std::uint32_t>(i)), rj = find(parent, j);
       if (ri != rj) parent[std::max(ri, rj)] = std::min(ri, rj);
     }

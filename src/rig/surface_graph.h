@@ -1,4 +1,5 @@
-// Private to rig: connected surface patches of a Gaussian cloud (contact-aware binding).
+// Private to rig: the surface graph of a Gaussian cloud and its connected patches (contact-aware
+// binding).
 //
 // Two flat Gaussians are joined when each lies in the other's tangent plane (within
 // plane_tolerance_m along the other's normal), their normals agree (|n_p . n_q| >= normal_cos)
@@ -30,12 +31,23 @@ struct SurfaceGraphOptions {
   int thread_count = 0;
 };
 
-// Component id per Gaussian: the smallest Gaussian index in its component (so ids are the same
-// for every thread count). pos [N, 3], normal [N, 3] unit, flat [N].
-std::vector<std::uint32_t> surface_components(std::span<const float> pos,
-                                              std::span<const float> normal,
-                                              std::span<const std::uint8_t> flat,
-                                              std::span<const CutDisk> cuts,
-                                              const SurfaceGraphOptions& options);
+// The joins of every Gaussian: join[i * k + b], b < k, the b-th neighbour i is joined to, in
+// (distance, index) order, kNoJoin after the last.
+inline constexpr std::uint32_t kNoJoin = 0xFFFFFFFFu;
+struct SurfaceGraph {
+  int k = 0;
+  std::vector<std::uint32_t> join;  // [N * k]
+  std::size_t size() const { return k > 0 ? join.size() / static_cast<std::size_t>(k) : 0; }
+};
+
+// The graph of a cloud: pos [N, 3], normal [N, 3] unit, flat [N]. The same for every thread count.
+SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> normal,
+                           std::span<const std::uint8_t> flat, std::span<const CutDisk> cuts,
+                           const SurfaceGraphOptions& options);
+
+// Component id per Gaussian: the smallest Gaussian index in its component. With `label` ([N])
+// only joins between equal labels count (the connected pieces of each label).
+std::vector<std::uint32_t> surface_components(const SurfaceGraph& graph,
+                                              std::span<const std::uint8_t> label = {});
 
 }  // namespace splatrig::rig::detail

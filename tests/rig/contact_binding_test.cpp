@@ -196,6 +196,38 @@ TEST(ContactBinding, SameBytesForEveryThreadCount) {
   EXPECT_GT(checked, 100u);
 }
 
+// A flat Gaussian's thinnest axis has no sign of its own: turning every other Gaussian half a
+// turn about its longest axis (the same ellipsoid, its normal reversed) must not change the
+// binding, because the normals are turned outwards first (normal_orientation.h).
+TEST(ContactBinding, TheSignOfTheThinAxesDoesNotMatter) {
+  const Person p = relaxed_person(40, 30'000);
+  GaussianCloud turned = p.human.cloud;
+  for (std::size_t i = 0; i < turned.size(); i += 2) {
+    const float* s = &turned.log_scale[3 * i];
+    const int longest = s[0] >= s[1] && s[0] >= s[2] ? 0 : s[1] >= s[2] ? 1 : 2;
+    Eigen::Quaterniond half(0, 0, 0, 0);
+    half.coeffs()[longest] = 1;  // coeffs() is x, y, z, w
+    float* q = &turned.quat_wxyz[4 * i];
+    const Eigen::Quaterniond r = Eigen::Quaterniond(q[0], q[1], q[2], q[3]) * half;
+    q[0] = static_cast<float>(r.w());
+    q[1] = static_cast<float>(r.x());
+    q[2] = static_cast<float>(r.y());
+    q[3] = static_cast<float>(r.z());
+  }
+  Result<ContactBinding> a = bind_contact_aware(p.human.cloud, p.skeleton, kDefaultBoneSet);
+  Result<ContactBinding> b = bind_contact_aware(turned, p.skeleton, kDefaultBoneSet);
+  ASSERT_TRUE(a.is_ok() && b.is_ok());
+  ASSERT_TRUE(a->normals_used);
+  std::printf("normals turned outwards: %zu and %zu of %zu; %zu told by the open air, %zu sure\n",
+              a->flipped, b->flipped, turned.size(), a->open_air, a->oriented);
+  EXPECT_NE(a->flipped, b->flipped);
+  EXPECT_EQ(a->open_air, b->open_air);
+  EXPECT_EQ(a->oriented, b->oriented);
+  EXPECT_GT(a->open_air, turned.size() / 2);
+  EXPECT_EQ(a->binding.bone, b->binding.bone);
+  EXPECT_EQ(a->ruled_out, b->ruled_out);
+}
+
 TEST(ContactBinding, IsotropicCloudsFallBackToTheNearestBone) {
   Person p = relaxed_person(40, 20'000);
   for (std::size_t i = 0; i < p.human.cloud.size(); ++i)

@@ -7,15 +7,22 @@
 // which surface they lie on:
 //   1. Part model: every bone gets a cross-section radius field (part_model.h) fitted from the
 //      cloud; each Gaussian's cost for a bone is its distance to that modelled surface plus a
-//      term for a normal (its thinnest axis) across it. For two rival body parts (body_regions.h:
-//      torso, arms, legs) a Gaussian that one part explains better than the other by more than
-//      margin_m rules the other out, except within junction_m of the joint where a limb meets
-//      the torso (there the joint decides, as before). The models are refitted from the parts
-//      found, `iterations` times.
+//      term for a normal (its thinnest axis) across it, or facing_m where its outward normal
+//      points at the bone: that skin faces the part from outside (a thigh's side beside a
+//      resting hand, a flank under the arm, the inside of the arm against the flank). The
+//      normals are first turned to point outwards (normal_orientation.h: the open air around
+//      the cloud, then surface patches), so the sign a trained cloud gives them does not
+//      matter; where their sign stays unsure, the facing term is not used. For two rival body
+//      parts (body_regions.h: torso, arms, legs) a Gaussian that one part explains better than
+//      the other by more than margin_m rules the other out, except within junction_m of the
+//      joint where a limb meets the torso (there the joint decides, as before). The models are
+//      refitted from the parts found, `iterations` times.
 //   2. Surface patches (surface_graph.h): flat Gaussians joined to neighbours in their tangent
 //      plane with agreeing normals, cut where the limbs meet the torso. Two touching parts share
 //      few joins. In a patch of at least kMinPatch Gaussians where one part holds at least
-//      patch_share, the Gaussians of its rival parts go to it.
+//      patch_share, the Gaussians of its rival parts go to it, unless the part model explains
+//      them better by more than margin_m (a patch can run from the flank round a closed
+//      armpit's fold onto the arm).
 //   3. Each Gaussian is bound to its nearest bone among the parts not ruled out; `ruled_out`
 //      keeps, per Gaussian, the ruled-out parts, so that smooth weights do not blend into them
 //      at a joint (skin_weights.h). Not on a seam: within twice junction_m of where a limb
@@ -60,6 +67,7 @@ struct ContactBindOptions {
   float margin_m = 0.01f;
   float junction_m = 0.08f;
   float normal_weight_m = 0.02f;
+  float facing_m = 0.02f;  // a surface facing a part from outside (step 1)
   int iterations = 3;        // 1..8 part-model fits
   bool patches = true;       // step 2
   float patch_share = 0.8f;  // (0.5, 1]
@@ -89,6 +97,9 @@ struct ContactBinding {
   bool contact_aware = true;      // as asked (ContactBindOptions::contact_aware)
   bool normals_used = true;
   double flat_fraction = 0;  // Gaussians with a usable normal
+  std::size_t flipped = 0;   // normals turned to point outwards (normal_orientation.h)
+  std::size_t open_air = 0;  // ... of which the open air told the sign
+  std::size_t oriented = 0;  // ... sure of their sign (the open air or a sure patch)
   double scale = 1;          // the skeleton's height / 1.75 m
   double model_ms = 0, patch_ms = 0;
 };
