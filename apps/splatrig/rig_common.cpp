@@ -231,6 +231,9 @@ nlohmann::ordered_json contact_json(const rig::ContactBinding& c) {
           {"by_patch", c.by_patch},
           {"normals_used", c.normals_used},
           {"flat_fraction", c.flat_fraction},
+          {"normals_flipped", c.flipped},
+          {"normals_by_open_air", c.open_air},
+          {"normals_sure", c.oriented},
           {"model_ms", c.model_ms},
           {"patch_ms", c.patch_ms},
           {"props", props_json(c.props)}};

@@ -87,7 +87,8 @@ Result<std::vector<rig::Attachment>> parse_attachments(const std::vector<std::st
 
 // The contact-aware binding's figures for reports: a line (and one per reach or prop), and a
 // JSON object {"reached", "changed", "by_model", "by_patch", "normals_used", "flat_fraction",
-// "model_ms", "patch_ms", "props"}.
+// "normals_flipped", "normals_by_open_air", "normals_sure" (contact_binding.h), "model_ms",
+// "patch_ms", "props"}.
 std::string contact_summary(const rig::ContactBinding& contact);
 nlohmann::ordered_json contact_json(const rig::ContactBinding& contact);
 

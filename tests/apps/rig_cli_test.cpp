@@ -162,6 +162,9 @@ TEST_F(RigCli, BindWritesARigWhoseBonesMatchTheBodyParts) {
   EXPECT_EQ(doc["bones"], 30);
   EXPECT_EQ(doc["bone_set"], "humanoid");
   EXPECT_EQ(doc["unbound"], 0);
+  // The normals were turned outwards, most of them told by the open air around the person.
+  EXPECT_GT(doc["contact"]["normals_by_open_air"].get<std::size_t>(), kCount / 2);
+  EXPECT_GE(doc["contact"]["normals_sure"], doc["contact"]["normals_by_open_air"]);
   std::size_t total = 0;
   for (const auto& b : doc["per_bone"]) total += b["gaussians"].get<std::size_t>();
   EXPECT_EQ(total, kCount);
