@@ -115,6 +115,25 @@ struct Decider {
     return c.t < kSeamAlongLimb;
   }
 
+  // The part model's cost of Gaussian i per part: the least over the part's bones within
+  // cost_reach (infinity if none is); d2[k] gets the squared distance to every bone k.
+  std::array<float, kBodyRegionCount> part_costs(std::size_t i,
+                                                 std::array<float, kMaxBones>& d2) const {
+    const float* p = &pos[3 * i];
+    const float* n = flat[i] ? &normal[3 * i] : nullptr;
+    std::array<float, kBodyRegionCount> cost;
+    cost.fill(std::numeric_limits<float>::infinity());
+    const float reach2 = cost_reach * cost_reach;
+    for (std::size_t k = 0; k < model.frame.size(); ++k) {
+      const detail::BoneFrame& f = model.frame[k];
+      d2[k] = detail::segment_distance_squared(f, p);
+      if (d2[k] >= reach2) continue;
+      float& c = cost[static_cast<std::size_t>(f.part)];
+      c = std::min(c, model.surface_cost(static_cast<int>(k), p, n, sure[i] != 0));
+    }
+    return cost;
+  }
+
   // The part-model decision for Gaussian i, nearest bone `nearest`: writes the bone and the
   // mask of the regions it must not blend into (ruled out, but for seam()s).
   void decide(std::size_t i, std::uint16_t nearest, std::uint16_t& bone,
@@ -124,19 +143,8 @@ struct Decider {
     std::uint8_t ruled = 0;
     if (nearest == kUnbound) return;
     const float* p = &pos[3 * i];
-    const float* n = flat[i] ? &normal[3 * i] : nullptr;
-    const std::size_t bones = model.frame.size();
-    std::array<float, kBodyRegionCount> cost;
-    cost.fill(std::numeric_limits<float>::infinity());
-    const float reach2 = cost_reach * cost_reach;
     std::array<float, kMaxBones> d2;
-    for (std::size_t k = 0; k < bones; ++k) {
-      const detail::BoneFrame& f = model.frame[k];
-      d2[k] = detail::segment_distance_squared(f, p);
-      if (d2[k] >= reach2) continue;
-      float& c = cost[static_cast<std::size_t>(f.part)];
-      c = std::min(c, model.surface_cost(static_cast<int>(k), p, n, sure[i] != 0));
-    }
+    const std::array<float, kBodyRegionCount> cost = part_costs(i, d2);
     static constexpr BodyRegion kRivals[] = {BodyRegion::kTorso, BodyRegion::kLeftArm,
                                              BodyRegion::kRightArm, BodyRegion::kLeftLeg,
                                              BodyRegion::kRightLeg};
@@ -184,21 +192,6 @@ struct Decider {
       }
     }
     return best_k;
-  }
-
-  // The part model's cost of Gaussian i for a part: the least over its bones within reach
-  // (infinity if none is).
-  float part_cost(std::size_t i, BodyRegion part) const {
-    const float* p = &pos[3 * i];
-    const float* n = flat[i] ? &normal[3 * i] : nullptr;
-    float c = std::numeric_limits<float>::infinity();
-    for (std::size_t k = 0; k < model.frame.size(); ++k) {
-      const detail::BoneFrame& f = model.frame[k];
-      if (f.part != part || detail::segment_distance_squared(f, p) >= cost_reach * cost_reach)
-        continue;
-      c = std::min(c, model.surface_cost(static_cast<int>(k), p, n, sure[i] != 0));
-    }
-    return c;
   }
 
   // Nearest bone of one part (kUnbound if the part has none).
@@ -569,7 +562,11 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
       if (!are_rivals(from, to)) continue;
       // A patch does not overrule the part model where the model is sure: a patch can run from
       // the flank round a closed armpit's fold onto the arm, where no cut disk lies.
-      if (decider.part_cost(i, to) > decider.part_cost(i, from) + decider.margin) continue;
+      std::array<float, kMaxBones> d2;
+      const std::array<float, kBodyRegionCount> cost = decider.part_costs(i, d2);
+      if (cost[static_cast<std::size_t>(to)] >
+          cost[static_cast<std::size_t>(from)] + decider.margin)
+        continue;
       const std::uint16_t bone = decider.nearest_of_part(i, to);
       if (bone == kUnbound) continue;
       out.binding.bone[i] = bone;

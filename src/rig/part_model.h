@@ -69,7 +69,8 @@ struct PartModel {
 
   // |rho - r| + normal_weight_m (1 - align) (the normal term only with a normal; facing_m
   // instead where the outward normal points at the bone, facing <= kFacingInward).
-  float surface_cost(int bone, const float* p, const float* normal, bool sure = true) const;
+  // `sure`: the normal's sign is known (normal_orientation.h); without it no facing term.
+  float surface_cost(int bone, const float* p, const float* normal, bool sure) const;
   // Signed distance to the bone's modelled surface (rho - r): < 0 inside.
   float surface_distance(int bone, const float* p) const;
   // The modelled radius at a Gaussian's local coordinates (bilinear in t and theta).

@@ -193,8 +193,7 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
   return g;
 }
 
-std::vector<std::uint32_t> surface_components(const SurfaceGraph& g,
-                                              std::span<const std::uint8_t> label) {
+std::vector<std::uint32_t> surface_components(const SurfaceGraph& g) {
   const std::size_t n = g.size(), k = static_cast<std::size_t>(g.k);
   // Union by the smaller index: every root is its component's smallest Gaussian.
   std::vector<std::uint32_t> parent(n);
@@ -203,7 +202,6 @@ std::vector<std::uint32_t> surface_components(const SurfaceGraph& g,
     for (std::size_t b = 0; b < k; ++b) {
       const std::uint32_t j = g.join[i * k + b];
       if (j == kNoJoin) break;
-      if (!label.empty() && label[i] != label[j]) continue;
       const std::uint32_t ri = find(parent, static_cast<std::uint32_t>(i)), rj = find(parent, j);
       if (ri != rj) parent[std::max(ri, rj)] = std::min(ri, rj);
     }

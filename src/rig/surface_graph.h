@@ -45,9 +45,7 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
                            std::span<const std::uint8_t> flat, std::span<const CutDisk> cuts,
                            const SurfaceGraphOptions& options);
 
-// Component id per Gaussian: the smallest Gaussian index in its component. With `label` ([N])
-// only joins between equal labels count (the connected pieces of each label).
-std::vector<std::uint32_t> surface_components(const SurfaceGraph& graph,
-                                              std::span<const std::uint8_t> label = {});
+// Component id per Gaussian: the smallest Gaussian index in its component.
+std::vector<std::uint32_t> surface_components(const SurfaceGraph& graph);
 
 }  // namespace splatrig::rig::detail
