@@ -6,6 +6,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "splatrig/core/landmark_ids.h"
 #include "splatrig/core/parallel_for.h"
 #include "splatrig/rig/body_regions.h"
 #include "splatrig/rig/contact_binding.h"
@@ -22,6 +23,12 @@ constexpr std::size_t kMinGaussiansPerThread = 16384;
 constexpr int kMaxGroupsPerEnd = 8;
 constexpr int kMaxMembers = 16;
 constexpr float kMaxZoneOfLength = 0.75f;  // a zone never reaches past 3/4 of a bone
+// The armpits (shape_armpits): how far the clavicle's direction turns towards the hip, and how
+// far from the shoulder the blend plane pivots, in the upper arm's thickness. Measured on the
+// shared GT avatars (eval --skinning, DQS): animeboy's arms overhead open 1.69 -> 0.44 %; turns
+// 0.4 / 0.6 and pivots 0.5 / 1.5 gave 0.51 / 0.58 / 0.49 / 0.45 %.
+constexpr float kArmpitTurn = 0.5f;
+constexpr float kArmpitPivotOfThickness = 1.0f;
 
 struct Segment {
   float ax, ay, az, dx, dy, dz, inv_dd;
@@ -40,6 +47,7 @@ inline float distance_squared(const Segment& c, float x, float y, float z) {
 struct BoneEnd {
   float jx = 0, jy = 0, jz = 0;  // the joint
   float ux = 0, uy = 0, uz = 0;  // unit direction from the joint along the bone (0 if degenerate)
+  float shift_m = 0;             // the blend plane's pivot along u (0: the joint; the armpits)
 };
 
 // Bones of one other carrier meeting the bone at this joint; each member is (bone, its end index).
@@ -161,7 +169,7 @@ void weigh_one(const Model& m, std::uint16_t b, float x, float y, float z, std::
     if (eg.count == 0) continue;
     const BoneEnd& own = m.end[b][e];
     const float px = x - own.jx, py = y - own.jy, pz = z - own.jz;
-    const float s_b = px * own.ux + py * own.uy + pz * own.uz;
+    const float s_b = px * own.ux + py * own.uy + pz * own.uz - own.shift_m;
     std::array<float, kMaxGroupsPerEnd> a{};
     std::array<std::uint16_t, kMaxGroupsPerEnd> rep{};
     float a_max = 0.0f, a_sum = 0.0f;
@@ -179,7 +187,7 @@ void weigh_one(const Model& m, std::uint16_t b, float x, float y, float z, std::
       rep[g] = group.bone[best];
       if (ruled_out & m.region_bit[rep[g]]) continue;  // a part this Gaussian merely touches
       const BoneEnd& other = m.end[rep[g]][group.end[best]];
-      const float s_n = px * other.ux + py * other.uy + pz * other.uz;
+      const float s_n = px * other.ux + py * other.uy + pz * other.uz - other.shift_m;
       const float ex = own.ux - other.ux, ey = own.uy - other.uy, ez = own.uz - other.uz;
       const float norm = std::sqrt(ex * ex + ey * ey + ez * ez);
       const float dist = norm > 1e-6f ? (s_b - s_n) / norm : 0.0f;  // to the bisector plane
@@ -247,6 +255,55 @@ std::vector<float> thickness_of(std::span<const float> pos, const Binding& hard,
   return r;
 }
 
+int bone_between(std::span<const JointPair> bones, int a, int b) {
+  const JointPair key{std::min(a, b), std::max(a, b)};
+  for (std::size_t k = 0; k < bones.size(); ++k)
+    if (bones[k] == key) return static_cast<int>(k);
+  return -1;
+}
+
+// The armpits (skin_weights.h): at each shoulder of the humanoid bone set, the clavicle's
+// direction from the shoulder turns towards the same-side hip and the plane pivots at the top of
+// the arm, both faded by how far the arm is raised from the torso's side.
+void shape_armpits(Model& m, const Skeleton& skeleton, std::span<const JointPair> bones) {
+  const auto rest = rig_joint_positions(skeleton);
+  for (int side = 0; side < 2; ++side) {
+    const int shoulder = landmark::kLeftShoulder + side, elbow = landmark::kLeftElbow + side;
+    const int hip = landmark::kLeftHip + side, clavicle_joint = kLeftClavicle + side;
+    const int clavicle = bone_between(bones, shoulder, clavicle_joint);
+    const int arm = bone_between(bones, shoulder, elbow);
+    if (clavicle < 0 || arm < 0) continue;  // not the humanoid set
+    const Eigen::Vector3f j = rest[shoulder].cast<float>();
+    const Eigen::Vector3f to_elbow = rest[elbow].cast<float>() - j;
+    const Eigen::Vector3f to_hip = rest[hip].cast<float>() - j;
+    const Eigen::Vector3f to_clavicle = rest[clavicle_joint].cast<float>() - j;
+    if (!(to_elbow.norm() > 0.0f && to_hip.norm() > 0.0f && to_clavicle.norm() > 0.0f)) continue;
+    const Eigen::Vector3f u_arm = to_elbow.normalized(), u_hip = to_hip.normalized();
+    const float raised = std::clamp(1.0f - u_arm.dot(u_hip), 0.0f, 1.0f);
+    const float turn = kArmpitTurn * raised;
+    const Eigen::Vector3f turned =
+        (1.0f - turn) * to_clavicle.normalized() + turn * u_hip;
+    if (!(turned.norm() > 1e-3f)) continue;
+    const Eigen::Vector3f u_clavicle = turned.normalized();
+    // Away from the hip, across the arm: the top of a raised arm's shoulder.
+    const Eigen::Vector3f across_arm = u_hip - u_hip.dot(u_arm) * u_arm;
+    const Eigen::Vector3f pivot =
+        across_arm.norm() > 1e-3f
+            ? Eigen::Vector3f(-kArmpitPivotOfThickness * raised *
+                              m.thickness[static_cast<std::size_t>(arm)] * across_arm.normalized())
+            : Eigen::Vector3f::Zero();
+    const int clavicle_end = bones[static_cast<std::size_t>(clavicle)].a == shoulder ? 0 : 1;
+    const int arm_end = bones[static_cast<std::size_t>(arm)].a == shoulder ? 0 : 1;
+    BoneEnd& c = m.end[static_cast<std::size_t>(clavicle)][static_cast<std::size_t>(clavicle_end)];
+    c.ux = u_clavicle.x();
+    c.uy = u_clavicle.y();
+    c.uz = u_clavicle.z();
+    c.shift_m = pivot.dot(u_clavicle);
+    m.end[static_cast<std::size_t>(arm)][static_cast<std::size_t>(arm_end)].shift_m =
+        pivot.dot(u_arm);
+  }
+}
+
 Status check_options(const SmoothWeightOptions& o) {
   if (!std::isfinite(o.blend_factor) || o.blend_factor < 0.0f)
     return usage_error("skin weights: blend factor must be a finite number >= 0");
@@ -277,6 +334,7 @@ Result<SkinWeights> smooth_weights(std::span<const float> pos, const Binding& ha
   Model m = build_model(skeleton, hard.bone_set);
   m.thickness = thickness_of(pos, hard, m, options.min_thickness_m, options.thread_count);
   m.blend_factor = options.blend_factor;
+  shape_armpits(m, skeleton, bones_of(hard.bone_set));
   SkinWeights w;
   w.bone_set = hard.bone_set;
   w.bone_count = hard.bone_count;

@@ -159,11 +159,11 @@ TEST(SkinningEvalShared, TableOnTheSharedAvatars) {
       // (0.94-1.16 before).
       EXPECT_LE(m[1].mean_m, 0.01) << name << " " << p.name;
       EXPECT_LE(m[2].mean_m, 0.01) << name << " " << p.name;
-      // Goal: <= 0.5 % open (DQS). Reached on every T-pose avatar pose (0.02-0.26 %) but
-      // animeboy's arms overhead (1.69 %: its armpits); CesiumMan's walk 1.58-1.94 %, where even
-      // the true weights leave 0.62-1.09 % (the clip's joint translations, its toes).
-      const bool armpits = std::string(name) == "animeboy_vroid" && p.name == "arms_overhead";
-      if (mesh_tpose && !armpits) {
+      // Goal: <= 0.5 % open (DQS). Reached on every T-pose avatar pose (0.05-0.44 %; animeboy's
+      // arms overhead 0.44 % since the armpits blend along the torso's side, 1.69 % before);
+      // CesiumMan's walk 1.57-1.94 %, where even the true weights leave 0.62-1.09 % (the clip's
+      // joint translations, its toes).
+      if (mesh_tpose) {
         EXPECT_LE(m[2].gap_fraction, 0.005) << name << " " << p.name;
       }
       // Near bent joints smooth skinning is closer than hard binding (goal: 2x).

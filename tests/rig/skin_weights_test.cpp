@@ -18,6 +18,7 @@
 #include "splatrig/core/sh.h"
 #include "splatrig/core/synthetic_human.h"
 #include "splatrig/io/splat_file.h"
+#include "splatrig/rig/body_regions.h"
 #include "test_support.h"
 
 namespace splatrig::rig {
@@ -353,6 +354,70 @@ TEST(SmoothWeights, ThicknessIsTheLimbRadius) {
   EXPECT_GT(thigh, fore);  // a human's thigh is thicker than its forearm
   EXPECT_GT(fore, 0.015f);
   EXPECT_LT(thigh, 0.15f);
+}
+
+// The armpits (humanoid set): under a raised arm the skin at the arm's root is shared with the
+// torso more than the top of the shoulder at the same distance past the joint (the blend plane
+// bisects the arm and the torso's side, pivoting at the top of the arm). With the two bones'
+// bisector instead, the T pose's nearly collinear clavicle and upper arm give the two sides
+// about the same weight.
+TEST(SmoothWeights, UnderARaisedArmTheSkinIsSharedWithTheTorso) {
+  static const Avatar t = [] {
+    Avatar v;
+    SyntheticHumanOptions o;
+    o.count = 60'000;
+    o.sh_degree = 0;
+    o.pose = SyntheticPose::kT;
+    v.human = make_synthetic_human(o);
+    v.skeleton = Skeleton::with_mediapipe_connections();
+    for (int j = 0; j < kMediaPipeJointCount; ++j)
+      v.skeleton.position[j] = v.human.joints[j].cast<double>();
+    v.rest = rig_joint_positions(v.skeleton);
+    return v;
+  }();
+  const BoneSet set = BoneSet::kHumanoid;
+  const Binding hard = bind(t, set);
+  const SkinWeights w = smooth(t, hard);
+  const auto bones = bones_of(set);
+  for (int side = 0; side < 2; ++side) {
+    const Eigen::Vector3f j = t.rest[11 + side].cast<float>();
+    const Eigen::Vector3f u_arm = (t.rest[13 + side].cast<float>() - j).normalized();
+    const Eigen::Vector3f u_hip = (t.rest[23 + side].cast<float>() - j).normalized();
+    const Eigen::Vector3f down = (u_hip - u_hip.dot(u_arm) * u_arm).normalized();
+    const int upper = bone_index(set, 11 + side, 13 + side);
+    constexpr int kBins = 5;  // 1 cm bins, 0-5 cm past the shoulder
+    std::array<double, kBins> under{}, over{};
+    std::array<int, kBins> n_under{}, n_over{};
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      if (hard.bone[i] != upper) continue;
+      const Eigen::Vector3f v = pos_of(t, i) - j;
+      const float s = v.dot(u_arm);
+      const int bin = static_cast<int>(std::floor(s / 0.01f));
+      if (bin < 0 || bin >= kBins) continue;
+      float torso = 0;  // the weight that stays with the torso's bones
+      for (int k = 0; k < kMaxBonesPerGaussian; ++k)
+        if (body_region_of_bone(bones[w.bone[i][k]]) == BodyRegion::kTorso)
+          torso += w.weight[i][k];
+      const float across = v.dot(down);
+      if (across > 0.01f) {
+        under[bin] += torso;
+        ++n_under[bin];
+      } else if (across < -0.01f) {
+        over[bin] += torso;
+        ++n_over[bin];
+      }
+    }
+    std::printf("side %d torso weight by cm past the shoulder, under / over the arm:", side);
+    for (int k = 0; k < kBins; ++k) {
+      ASSERT_GT(n_under[k], 10) << "bin " << k;
+      ASSERT_GT(n_over[k], 10) << "bin " << k;
+      under[k] /= n_under[k];
+      over[k] /= n_over[k];
+      std::printf(" %.2f/%.2f", under[k], over[k]);
+    }
+    std::printf("\n");
+    for (int k = 0; k < kBins; ++k) EXPECT_GT(under[k], over[k] + 0.1) << "side " << side << " bin " << k;
+  }
 }
 
 TEST(WeightsBin, FileRoundTripIsBitExact) {

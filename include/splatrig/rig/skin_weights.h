@@ -29,6 +29,17 @@
 // bone). Several groups at one joint (MediaPipe bones: the shoulder meets 11-12 and 11-23) share
 // A_j = max a, in proportion to their a; if the two ends of a short bone together give more than
 // 1, the neighbours are scaled to sum 1. The 4 largest are kept, renormalised.
+//
+// The armpits (humanoid set only): at a shoulder the clavicle and the upper arm are nearly
+// collinear in a T pose, so their bisector would cut straight across the arm's root and the
+// skin under a raised arm (which a real skin shares between arm and flank) would go all with one
+// or the other, tearing open when the arm goes up. There the clavicle's u_n is turned towards the
+// same-side hip, u_n = normalise((1 - t) u_clavicle + t u_hip), and the plane pivots one arm
+// thickness r_arm from the shoulder on the side away from the hip (the top of the shoulder, which
+// still bends at the joint): s_b and s_n are measured from that pivot. Both fade with how far the
+// arm is raised from the torso's side, t = 0.5 f, pivot r_arm f, f = clamp(1 - dot(u_arm, u_hip),
+// 0, 1): an arm hanging along the flank keeps the bones' bisector (its armpit is closed, a
+// contact). Measured on the shared GT avatars: animeboy's arms overhead 1.69 -> 0.44 % open.
 #pragma once
 
 #include <array>
