@@ -32,6 +32,11 @@ constexpr float kCutDiskThickness = 1.6f;       // cut disk radius, in root-bone
 constexpr float kSkinAreaM2 = 1.9f;             // a 1.75 m person's skin
 constexpr float kAirVoxel = 0.01f;  // open-air grid cells (normal_orientation.h), or 1.8 spacings
 constexpr float kDiscReach = 1.5f;              // a flat Gaussian's disc, in its middle scales
+// The largest colour step a surface join crosses (sRGB, per channel; surface_graph.h). On the
+// 25-case sweep (bench/contact_sweep.sh) 0.1 / 0.05 / 0.03 gave the same 32 better / 3 worse
+// figures against no colour test, the sum of the relaxed rests' worst means 23.72 -> 22.34 /
+// 22.15 / 22.11 cm: 0.1, the loosest, leaves most room for a trained capture's noisy colours.
+constexpr float kColourStep = 0.1f;
 constexpr double kClosedArmDeg = 40.0;          // an arm this near straight down closes the armpit
 constexpr float kSeamAlongLimb = 0.25f;         // a seam lies around the limb's first quarter
 constexpr double kPropBeyondHand = 1.25;  // a prop reaches this many palm lengths from the wrist
@@ -440,7 +445,9 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
   go.radius_m = std::min(0.015f * scale, 3.5f * spacing);
   go.plane_tolerance_m = 0.1f * go.radius_m;
   go.thread_count = o.thread_count;
-  const detail::SurfaceGraph graph = detail::surface_graph(cloud.pos, normal, flat, cuts, go);
+  go.max_colour_step = kColourStep;
+  const detail::SurfaceGraph graph =
+      detail::surface_graph(cloud.pos, normal, flat, cloud.sh_dc, cuts, go);
   std::vector<std::uint8_t> sure;  // [N] 1 where the outward sign is known
   {
     std::vector<float> hint(n, 0.0f), disc(n, 0.0f);

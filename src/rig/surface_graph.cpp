@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "splatrig/core/parallel_for.h"
+#include "splatrig/core/sh.h"
 
 namespace splatrig::rig::detail {
 
@@ -64,9 +65,12 @@ std::uint32_t find(std::vector<std::uint32_t>& parent, std::uint32_t i) {
 }  // namespace
 
 SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> normal,
-                           std::span<const std::uint8_t> flat, std::span<const CutDisk> cuts,
-                           const SurfaceGraphOptions& o) {
+                           std::span<const std::uint8_t> flat, std::span<const float> sh_dc,
+                           std::span<const CutDisk> cuts, const SurfaceGraphOptions& o) {
   const std::size_t n = pos.size() / 3;
+  // Colours compared in band-0 coefficients: a step of max_colour_step in sRGB is this much.
+  const float max_dc_step = o.max_colour_step / static_cast<float>(kShC0);
+  const bool colours = !sh_dc.empty();
   const int k_max = std::clamp(o.neighbours, 1, kMaxNeighbours);
   // Grid of the flat Gaussians (the others join nothing), cells of half the radius, sorted by
   // cell key: each cell a range of the sorted arrays, positions copied in that order so that a
@@ -178,6 +182,13 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
               if (std::fabs(np[0] * vx + np[1] * vy + np[2] * vz) >= o.plane_tolerance_m) continue;
               if (std::fabs(nq[0] * vx + nq[1] * vy + nq[2] * vz) >= o.plane_tolerance_m) continue;
               if (std::fabs(np[0] * nq[0] + np[1] * nq[1] + np[2] * nq[2]) < o.normal_cos) continue;
+              if (colours) {
+                const float* ci = &sh_dc[3 * static_cast<std::size_t>(i)];
+                const float* cj = &sh_dc[3 * static_cast<std::size_t>(j)];
+                if (std::fabs(ci[0] - cj[0]) > max_dc_step ||
+                    std::fabs(ci[1] - cj[1]) > max_dc_step || std::fabs(ci[2] - cj[2]) > max_dc_step)
+                  continue;
+              }
               bool cut = false;
               for (const CutDisk& d : cuts) cut = cut || crosses(d, p, q);
               if (cut) continue;

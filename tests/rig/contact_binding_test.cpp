@@ -150,6 +150,35 @@ TEST(ContactBinding, ArmsAgainstTheTorsoKeepTheFlanksOnTheTorso) {
   EXPECT_LT(torso_to_arms(after), torso_to_arms(before) / 4);
 }
 
+// Colour is evidence of which surface a Gaussian is on (surface_graph.h: a join crosses no
+// colour step above 0.1): the same relaxed person with sleeves of another colour than the shirt
+// binds closer to the truth than with one grey everywhere, and a colour offset alone (every
+// Gaussian shifted alike) changes nothing.
+TEST(ContactBinding, SleevesOfAnotherColourThanTheShirtStayApart) {
+  Person grey = relaxed_person(40, 60'000);
+  for (float& c : grey.human.cloud.sh_dc) c = 0.0f;
+  Person lighter = grey;
+  for (float& c : lighter.human.cloud.sh_dc) c = 0.5f;
+  Person sleeves = grey;
+  for (std::size_t i = 0; i < sleeves.human.cloud.size(); ++i) {
+    const int r = region_of(sleeves.human.part[i]);
+    const bool arm = r == static_cast<int>(BodyRegion::kLeftArm) ||
+                     r == static_cast<int>(BodyRegion::kRightArm);
+    if (arm) sleeves.human.cloud.sh_dc[3 * i] = 1.0f;  // 0.28 redder in sRGB
+  }
+  Result<ContactBinding> g = bind_contact_aware(grey.human.cloud, grey.skeleton, kDefaultBoneSet);
+  Result<ContactBinding> l =
+      bind_contact_aware(lighter.human.cloud, lighter.skeleton, kDefaultBoneSet);
+  Result<ContactBinding> s =
+      bind_contact_aware(sleeves.human.cloud, sleeves.skeleton, kDefaultBoneSet);
+  ASSERT_TRUE(g.is_ok() && l.is_ok() && s.is_ok());
+  EXPECT_EQ(g->binding.bone, l->binding.bone);
+  const Agreement a = agreement(grey, g->binding), b = agreement(sleeves, s->binding);
+  std::printf("relaxed synthetic person: region agreement, one grey %.2f %%, sleeves %.2f %%\n",
+              100 * a.share, 100 * b.share);
+  EXPECT_GT(b.share, a.share + 0.01);
+}
+
 TEST(ContactBinding, PosesWithoutContactStayAsTheyWere) {
   for (const SyntheticPose pose : {SyntheticPose::kA, SyntheticPose::kT}) {
     const Person p = make_person(pose, 60'000);
