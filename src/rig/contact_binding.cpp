@@ -567,13 +567,19 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
       const BodyRegion to = static_cast<BodyRegion>(majority[c]);
       const BodyRegion from = model.frame[out.binding.bone[i]].part;
       if (!are_rivals(from, to)) continue;
-      // A patch does not overrule the part model where the model is sure: a patch can run from
-      // the flank round a closed armpit's fold onto the arm, where no cut disk lies.
-      std::array<float, kMaxBones> d2;
-      const std::array<float, kBodyRegionCount> cost = decider.part_costs(i, d2);
-      if (cost[static_cast<std::size_t>(to)] >
-          cost[static_cast<std::size_t>(from)] + decider.margin)
-        continue;
+      // A patch does not give skin to the torso where the part model is sure it is not the
+      // torso's: a patch can run from the flank round a closed armpit's fold onto the arm, where
+      // no cut disk lies. Towards a limb the patch decides: the part model does not model the
+      // fingers, so fingertips resting on the thigh are the thigh's to it, while their patch is
+      // the hand's (on the 25-case sweep, guarding every move instead: 18 figures worse, 1
+      // better, the relaxed rests' worst means 21.35 -> 22.34 cm in sum).
+      if (to == BodyRegion::kTorso) {
+        std::array<float, kMaxBones> d2;
+        const std::array<float, kBodyRegionCount> cost = decider.part_costs(i, d2);
+        if (cost[static_cast<std::size_t>(to)] >
+            cost[static_cast<std::size_t>(from)] + decider.margin)
+          continue;
+      }
       const std::uint16_t bone = decider.nearest_of_part(i, to);
       if (bone == kUnbound) continue;
       out.binding.bone[i] = bone;

@@ -18,11 +18,11 @@
 //      joint where a limb meets the torso (there the joint decides, as before). The models are
 //      refitted from the parts found, `iterations` times.
 //   2. Surface patches (surface_graph.h): flat Gaussians joined to neighbours in their tangent
-//      plane with agreeing normals, cut where the limbs meet the torso. Two touching parts share
-//      few joins. In a patch of at least kMinPatch Gaussians where one part holds at least
-//      patch_share, the Gaussians of its rival parts go to it, unless the part model explains
-//      them better by more than margin_m (a patch can run from the flank round a closed
-//      armpit's fold onto the arm).
+//      plane with agreeing normals and colours, cut where the limbs meet the torso. Two touching
+//      parts share few joins. In a patch of at least kMinPatch Gaussians where one part holds at
+//      least patch_share, the Gaussians of its rival parts go to it; to the torso only where
+//      the part model does not explain them better by more than margin_m (a patch can run from
+//      the flank round a closed armpit's fold onto the arm).
 //   3. Each Gaussian is bound to its nearest bone among the parts not ruled out; `ruled_out`
 //      keeps, per Gaussian, the ruled-out parts, so that smooth weights do not blend into them
 //      at a joint (skin_weights.h). Not on a seam: within twice junction_m of where a limb
