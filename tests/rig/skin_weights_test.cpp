@@ -45,19 +45,22 @@ struct Avatar {
   std::array<Eigen::Vector3d, kRigJointCount> rest;
 };
 
+Avatar make_avatar(SyntheticPose pose, int sh_degree) {
+  Avatar v;
+  SyntheticHumanOptions o;
+  o.count = 60'000;
+  o.sh_degree = sh_degree;
+  o.pose = pose;
+  v.human = make_synthetic_human(o);
+  v.skeleton = Skeleton::with_mediapipe_connections();
+  for (int j = 0; j < kMediaPipeJointCount; ++j)
+    v.skeleton.position[j] = v.human.joints[j].cast<double>();
+  v.rest = rig_joint_positions(v.skeleton);
+  return v;
+}
+
 const Avatar& synthetic() {
-  static const Avatar a = [] {
-    Avatar v;
-    SyntheticHumanOptions o;
-    o.count = 60'000;
-    o.sh_degree = 1;
-    v.human = make_synthetic_human(o);
-    v.skeleton = Skeleton::with_mediapipe_connections();
-    for (int j = 0; j < kMediaPipeJointCount; ++j)
-      v.skeleton.position[j] = v.human.joints[j].cast<double>();
-    v.rest = rig_joint_positions(v.skeleton);
-    return v;
-  }();
+  static const Avatar a = make_avatar(SyntheticPose::kA, 1);
   return a;
 }
 
@@ -362,19 +365,7 @@ TEST(SmoothWeights, ThicknessIsTheLimbRadius) {
 // bisector instead, the T pose's nearly collinear clavicle and upper arm give the two sides
 // about the same weight.
 TEST(SmoothWeights, UnderARaisedArmTheSkinIsSharedWithTheTorso) {
-  static const Avatar t = [] {
-    Avatar v;
-    SyntheticHumanOptions o;
-    o.count = 60'000;
-    o.sh_degree = 0;
-    o.pose = SyntheticPose::kT;
-    v.human = make_synthetic_human(o);
-    v.skeleton = Skeleton::with_mediapipe_connections();
-    for (int j = 0; j < kMediaPipeJointCount; ++j)
-      v.skeleton.position[j] = v.human.joints[j].cast<double>();
-    v.rest = rig_joint_positions(v.skeleton);
-    return v;
-  }();
+  static const Avatar t = make_avatar(SyntheticPose::kT, 0);
   const BoneSet set = BoneSet::kHumanoid;
   const Binding hard = bind(t, set);
   const SkinWeights w = smooth(t, hard);
