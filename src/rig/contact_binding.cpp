@@ -31,18 +31,18 @@ constexpr float kFlatRatioLog = -0.916290732f;  // log(0.4)
 constexpr float kCutDiskThickness = 1.6f;       // cut disk radius, in root-bone thicknesses
 constexpr float kSkinAreaM2 = 1.9f;             // a 1.75 m person's skin
 constexpr float kAirVoxel = 0.01f;  // open-air grid cells (normal_orientation.h), or 1.8 spacings
-constexpr float kDiscReach = 1.5f;              // a flat Gaussian's disc, in its middle scales
+constexpr float kDiscReach = 1.5f;  // a flat Gaussian's disc, in its middle scales
 // The largest colour step a surface join crosses (sRGB, per channel; surface_graph.h). On the
 // 25-case sweep (bench/contact_sweep.sh) 0.1 / 0.05 / 0.03 gave the same 32 better / 3 worse
 // figures against no colour test, the sum of the relaxed rests' worst means 23.72 -> 22.34 /
 // 22.15 / 22.11 cm: 0.1, the loosest, leaves most room for a trained capture's noisy colours.
 constexpr float kColourStep = 0.1f;
-constexpr double kClosedArmDeg = 40.0;          // an arm this near straight down closes the armpit
-constexpr float kSeamAlongLimb = 0.25f;         // a seam lies around the limb's first quarter
+constexpr double kClosedArmDeg = 40.0;    // an arm this near straight down closes the armpit
+constexpr float kSeamAlongLimb = 0.25f;   // a seam lies around the limb's first quarter
 constexpr double kPropBeyondHand = 1.25;  // a prop reaches this many palm lengths from the wrist
 
-constexpr std::size_t kMaxBones = 40;                         // both bone sets have 34 or 35
-constexpr std::array<int, 4> kLimbJoints = {                  // where the limbs meet the torso
+constexpr std::size_t kMaxBones = 40;         // both bone sets have 34 or 35
+constexpr std::array<int, 4> kLimbJoints = {  // where the limbs meet the torso
     landmark::kLeftShoulder, landmark::kRightShoulder, landmark::kLeftHip, landmark::kRightHip};
 
 double ms_since(std::chrono::steady_clock::time_point t0) {

@@ -281,8 +281,7 @@ void shape_armpits(Model& m, const Skeleton& skeleton, std::span<const JointPair
     const Eigen::Vector3f u_arm = to_elbow.normalized(), u_hip = to_hip.normalized();
     const float raised = std::clamp(1.0f - u_arm.dot(u_hip), 0.0f, 1.0f);
     const float turn = kArmpitTurn * raised;
-    const Eigen::Vector3f turned =
-        (1.0f - turn) * to_clavicle.normalized() + turn * u_hip;
+    const Eigen::Vector3f turned = (1.0f - turn) * to_clavicle.normalized() + turn * u_hip;
     if (!(turned.norm() > 1e-3f)) continue;
     const Eigen::Vector3f u_clavicle = turned.normalized();
     // Away from the hip, across the arm: the top of a raised arm's shoulder.

@@ -186,7 +186,8 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
                 const float* ci = &sh_dc[3 * static_cast<std::size_t>(i)];
                 const float* cj = &sh_dc[3 * static_cast<std::size_t>(j)];
                 if (std::fabs(ci[0] - cj[0]) > max_dc_step ||
-                    std::fabs(ci[1] - cj[1]) > max_dc_step || std::fabs(ci[2] - cj[2]) > max_dc_step)
+                    std::fabs(ci[1] - cj[1]) > max_dc_step ||
+                    std::fabs(ci[2] - cj[2]) > max_dc_step)
                   continue;
               }
               bool cut = false;

@@ -8,8 +8,9 @@
 // that merely touch (an arm against the flank, two thighs) face each other or cross at an angle,
 // so few or no joins cross a contact; where they lie pressed in one plane (a palm on the thigh)
 // their colours mostly differ (skin on trousers, a sleeve on a shirt of another colour); a
-// surface that continues (around a limb, across the torso) stays joined. Joins through a cut disk (where a limb meets the torso) are dropped, so that a limb
-// and the torso come apart there. Gaussians without a usable normal join nothing.
+// surface that continues (around a limb, across the torso) stays joined. Joins through a cut disk
+// (where a limb meets the torso) are dropped, so that a limb and the torso come apart there.
+// Gaussians without a usable normal join nothing.
 #pragma once
 
 #include <array>

@@ -162,8 +162,8 @@ TEST(ContactBinding, SleevesOfAnotherColourThanTheShirtStayApart) {
   Person sleeves = grey;
   for (std::size_t i = 0; i < sleeves.human.cloud.size(); ++i) {
     const int r = region_of(sleeves.human.part[i]);
-    const bool arm = r == static_cast<int>(BodyRegion::kLeftArm) ||
-                     r == static_cast<int>(BodyRegion::kRightArm);
+    const bool arm =
+        r == static_cast<int>(BodyRegion::kLeftArm) || r == static_cast<int>(BodyRegion::kRightArm);
     if (arm) sleeves.human.cloud.sh_dc[3 * i] = 1.0f;  // 0.28 redder in sRGB
   }
   Result<ContactBinding> g = bind_contact_aware(grey.human.cloud, grey.skeleton, kDefaultBoneSet);

@@ -387,8 +387,7 @@ TEST(SmoothWeights, UnderARaisedArmTheSkinIsSharedWithTheTorso) {
       if (bin < 0 || bin >= kBins) continue;
       float torso = 0;  // the weight that stays with the torso's bones
       for (int k = 0; k < kMaxBonesPerGaussian; ++k)
-        if (body_region_of_bone(bones[w.bone[i][k]]) == BodyRegion::kTorso)
-          torso += w.weight[i][k];
+        if (body_region_of_bone(bones[w.bone[i][k]]) == BodyRegion::kTorso) torso += w.weight[i][k];
       const float across = v.dot(down);
       if (across > 0.01f) {
         under[bin] += torso;
@@ -407,7 +406,8 @@ TEST(SmoothWeights, UnderARaisedArmTheSkinIsSharedWithTheTorso) {
       std::printf(" %.2f/%.2f", under[k], over[k]);
     }
     std::printf("\n");
-    for (int k = 0; k < kBins; ++k) EXPECT_GT(under[k], over[k] + 0.1) << "side " << side << " bin " << k;
+    for (int k = 0; k < kBins; ++k)
+      EXPECT_GT(under[k], over[k] + 0.1) << "side " << side << " bin " << k;
   }
 }
 

@@ -67,7 +67,7 @@ struct ContactBindOptions {
   float margin_m = 0.01f;
   float junction_m = 0.08f;
   float normal_weight_m = 0.02f;
-  float facing_m = 0.02f;  // a surface facing a part from outside (step 1)
+  float facing_m = 0.02f;    // a surface facing a part from outside (step 1)
   int iterations = 3;        // 1..8 part-model fits
   bool patches = true;       // step 2
   float patch_share = 0.8f;  // (0.5, 1]

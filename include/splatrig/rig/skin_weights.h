@@ -23,12 +23,13 @@
 // bone (the tree's short pelvis-hip bone meets the thigh at 90 degrees: without the cap its zone
 // would reach the inner mid-thigh; 0.75 rather than the middle lets a short spine or clavicle
 // bone blend as far as the GT skins do: the shared GT avatars' DQS means are 0-0.04 cm lower,
-// CesiumMan's walk 0.81-0.99 cm instead of 0.84-1.02). a is 0.5 at the bisector, and the same whichever of the
-// two bones a Gaussian was bound to, so weights are continuous across the binding's cut; it is
-// exactly 0 from d >= h on (a Gaussian farther from a joint than the zone keeps weight 1 on its
-// bone). Several groups at one joint (MediaPipe bones: the shoulder meets 11-12 and 11-23) share
-// A_j = max a, in proportion to their a; if the two ends of a short bone together give more than
-// 1, the neighbours are scaled to sum 1. The 4 largest are kept, renormalised.
+// CesiumMan's walk 0.81-0.99 cm instead of 0.84-1.02). a is 0.5 at the bisector, and the same
+// whichever of the two bones a Gaussian was bound to, so weights are continuous across the
+// binding's cut; it is exactly 0 from d >= h on (a Gaussian farther from a joint than the zone
+// keeps weight 1 on its bone). Several groups at one joint (MediaPipe bones: the shoulder meets
+// 11-12 and 11-23) share A_j = max a, in proportion to their a; if the two ends of a short bone
+// together give more than 1, the neighbours are scaled to sum 1. The 4 largest are kept,
+// renormalised.
 //
 // The armpits (humanoid set only): at a shoulder the clavicle and the upper arm are nearly
 // collinear in a T pose, so their bisector would cut straight across the arm's root and the
