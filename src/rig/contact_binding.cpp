@@ -78,12 +78,8 @@ double distance2(const float* p, const Eigen::Vector3d& j) {
 std::array<int, 4> limb_root_bones(BoneSet set) {
   std::array<int, 4> out{-1, -1, -1, -1};
   const std::span<const JointPair> bones = bones_of(set);
-  for (std::size_t q = 0; q < kLimbJoints.size(); ++q) {
-    const int j = kLimbJoints[q];
-    for (std::size_t k = 0; k < bones.size() && out[q] < 0; ++k)
-      if ((bones[k].a == j && bones[k].b == j + 2) || (bones[k].b == j && bones[k].a == j + 2))
-        out[q] = static_cast<int>(k);
-  }
+  for (std::size_t q = 0; q < kLimbJoints.size(); ++q)
+    out[q] = bone_index(bones, kLimbJoints[q], kLimbJoints[q] + 2);
   return out;
 }
 

@@ -258,6 +258,13 @@ Result<BoneSet> parse_bone_set(std::string_view name) {
                      "\" (expected \"tree\", \"humanoid\" or \"mediapipe\")");
 }
 
+int bone_index(std::span<const JointPair> bones, int a, int b) {
+  const JointPair key{std::min(a, b), std::max(a, b)};
+  for (std::size_t k = 0; k < bones.size(); ++k)
+    if (bones[k] == key) return static_cast<int>(k);
+  return -1;
+}
+
 std::span<const JointPair> bones_of(BoneSet set) {
   static const std::vector<JointPair> humanoid_bones = build_humanoid_bones();
   switch (set) {

@@ -87,8 +87,9 @@ Status check_inputs(std::span<const float> pos, const Binding& hard, const Skele
   return {};
 }
 
-Model build_model(const Skeleton& skeleton, BoneSet set) {
-  const auto rest = rig_joint_positions(skeleton);
+using RestJoints = std::array<Eigen::Vector3d, kRigJointCount>;  // rig_joint_positions()
+
+Model build_model(const RestJoints& rest, BoneSet set) {
   const std::span<const JointPair> bones = bones_of(set);
   Model m;
   m.segment.resize(bones.size());
@@ -255,23 +256,15 @@ std::vector<float> thickness_of(std::span<const float> pos, const Binding& hard,
   return r;
 }
 
-int bone_between(std::span<const JointPair> bones, int a, int b) {
-  const JointPair key{std::min(a, b), std::max(a, b)};
-  for (std::size_t k = 0; k < bones.size(); ++k)
-    if (bones[k] == key) return static_cast<int>(k);
-  return -1;
-}
-
 // The armpits (skin_weights.h): at each shoulder of the humanoid bone set, the clavicle's
 // direction from the shoulder turns towards the same-side hip and the plane pivots at the top of
 // the arm, both faded by how far the arm is raised from the torso's side.
-void shape_armpits(Model& m, const Skeleton& skeleton, std::span<const JointPair> bones) {
-  const auto rest = rig_joint_positions(skeleton);
+void shape_armpits(Model& m, const RestJoints& rest, std::span<const JointPair> bones) {
   for (int side = 0; side < 2; ++side) {
     const int shoulder = landmark::kLeftShoulder + side, elbow = landmark::kLeftElbow + side;
     const int hip = landmark::kLeftHip + side, clavicle_joint = kLeftClavicle + side;
-    const int clavicle = bone_between(bones, shoulder, clavicle_joint);
-    const int arm = bone_between(bones, shoulder, elbow);
+    const int clavicle = bone_index(bones, shoulder, clavicle_joint);
+    const int arm = bone_index(bones, shoulder, elbow);
     if (clavicle < 0 || arm < 0) continue;  // not the humanoid set
     const Eigen::Vector3f j = rest[shoulder].cast<float>();
     const Eigen::Vector3f to_elbow = rest[elbow].cast<float>() - j;
@@ -318,7 +311,7 @@ Result<std::vector<float>> bone_thickness(std::span<const float> pos, const Bind
   if (Status s = check_inputs(pos, hard, skeleton); !s) return s;
   if (!std::isfinite(min_thickness_m) || !(min_thickness_m > 0.0f))
     return usage_error("skin weights: minimum thickness must be a finite number > 0");
-  const Model m = build_model(skeleton, hard.bone_set);
+  const Model m = build_model(rig_joint_positions(skeleton), hard.bone_set);
   return thickness_of(pos, hard, m, min_thickness_m, 0);
 }
 
@@ -330,10 +323,11 @@ Result<SkinWeights> smooth_weights(std::span<const float> pos, const Binding& ha
   if (!ruled_out.empty() && ruled_out.size() != hard.size())
     return usage_error("skin weights: the ruled-out mask has " + std::to_string(ruled_out.size()) +
                        " entries, the binding " + std::to_string(hard.size()) + " Gaussians");
-  Model m = build_model(skeleton, hard.bone_set);
+  const RestJoints rest = rig_joint_positions(skeleton);
+  Model m = build_model(rest, hard.bone_set);
   m.thickness = thickness_of(pos, hard, m, options.min_thickness_m, options.thread_count);
   m.blend_factor = options.blend_factor;
-  shape_armpits(m, skeleton, bones_of(hard.bone_set));
+  shape_armpits(m, rest, bones_of(hard.bone_set));
   SkinWeights w;
   w.bone_set = hard.bone_set;
   w.bone_count = hard.bone_count;

@@ -27,10 +27,7 @@ namespace {
 using splatrig::testing::TempDir;
 
 int bone_index(BoneSet set, int a, int b) {
-  const auto bones = bones_of(set);
-  for (std::size_t k = 0; k < bones.size(); ++k)
-    if (bones[k] == JointPair{std::min(a, b), std::max(a, b)}) return static_cast<int>(k);
-  return -1;
+  return rig::bone_index(bones_of(set), a, b);
 }
 
 bool adjacent(BoneSet set, std::uint16_t p, std::uint16_t q) {

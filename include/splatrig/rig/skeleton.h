@@ -39,7 +39,7 @@
 namespace splatrig::rig {
 
 inline constexpr int kMediaPipeJointCount = landmark::kCount;  // ids 0..32: landmark_ids.h
-inline constexpr int kPelvis = 33;  // the root: midpoint of hips 23, 24
+inline constexpr int kPelvis = 33;                             // the root: midpoint of hips 23, 24
 inline constexpr int kNeck = 34;
 inline constexpr int kSpine = 35;
 inline constexpr int kChest = 36;
@@ -117,6 +117,8 @@ Result<BoneSet> parse_bone_set(std::string_view name);
 // they always had (depth-first by child joint in the old tree: pelvis -> neck first); humanoid: 30
 // bones, in joint-tree depth-first order of their child joint.
 std::span<const JointPair> bones_of(BoneSet set);
+// The index in `bones` of the bone joining joints a and b (either order), or -1.
+int bone_index(std::span<const JointPair> bones, int a, int b);
 // True when the set's bones bend with the spine chain 35..37 (humanoid). The other sets' torso
 // is one rigid bone carried by the pelvis, so motion for them keeps the spine joints straight.
 bool bone_set_has_spine(BoneSet set);
