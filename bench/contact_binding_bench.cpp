@@ -1,8 +1,12 @@
 // Contact-aware binding (rig/contact_binding.h) for 1M Gaussians, and with the smooth weights
 // that follow (issue target: binding + weights <= 300 ms on 2 threads). A 1M synthetic humanoid
 // in the A pose with its own joints as the skeleton. Counters break the time down: nearest-bone
-// binding and the part models ("model_ms"), the surface patches and props ("patch_ms").
+// binding with the reach ("nearest_ms"), the normals, the surface graph ("graph_ms", with the
+// thicknesses and cut disks), orienting the normals, fitting and deciding the part model, the
+// surface patches and props ("patch_ms"), and the smooth weights ("weights_ms").
 #include <benchmark/benchmark.h>
+
+#include <chrono>
 
 #include "splatrig/rig/contact_binding.h"
 #include "splatrig/rig/skin_weights.h"
@@ -18,8 +22,9 @@ void BM_ContactBinding(benchmark::State& state) {
   const bench::SyntheticPerson& in = bench::synthetic_person_1m();
   ContactBindOptions o;
   o.thread_count = static_cast<int>(state.range(0));
-  double model_ms = 0, patch_ms = 0;
+  ContactBinding last;
   std::size_t changed = 0;
+  double weights_ms = 0;
   for (auto _ : state) {
     Result<ContactBinding> b = bind_contact_aware(in.human.cloud, in.skeleton, kDefaultBoneSet, o);
     if (!b) {
@@ -27,6 +32,7 @@ void BM_ContactBinding(benchmark::State& state) {
       break;
     }
     if (state.range(1) == 1) {
+      const auto t0 = std::chrono::steady_clock::now();
       Result<SkinWeights> w = smooth_weights(in.human.cloud.pos, b->binding, in.skeleton,
                                              {.thread_count = o.thread_count}, b->ruled_out);
       if (!w) {
@@ -34,15 +40,22 @@ void BM_ContactBinding(benchmark::State& state) {
         break;
       }
       benchmark::DoNotOptimize(w->weight.data());
+      weights_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     }
-    model_ms = b->model_ms;
-    patch_ms = b->patch_ms;
     changed = b->changed;
     benchmark::DoNotOptimize(b->binding.bone.data());
+    last = std::move(*b);
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * in.human.cloud.size()));
-  state.counters["model_ms"] = model_ms;
-  state.counters["patch_ms"] = patch_ms;
+  state.counters["nearest_ms"] = last.nearest_ms;
+  state.counters["normals_ms"] = last.normals_ms;
+  state.counters["graph_ms"] = last.graph_ms;
+  state.counters["orient_ms"] = last.orient_ms;
+  state.counters["fit_ms"] = last.fit_ms;
+  state.counters["decide_ms"] = last.decide_ms;
+  state.counters["patch_ms"] = last.patch_ms;
+  if (state.range(1) == 1) state.counters["weights_ms"] = weights_ms;
   state.counters["changed"] = static_cast<double>(changed);
 }
 BENCHMARK(BM_ContactBinding)

@@ -388,6 +388,7 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
     return usage_error("contact binding: the bone set has more than " + std::to_string(kMaxBones) +
                        " bones");
   const std::size_t n = cloud.size();
+  const auto t_nearest = std::chrono::steady_clock::now();
   const auto rest = rig_joint_positions(skeleton);
   BindOptions bo;
   bo.max_distance_m = o.max_distance_m;
@@ -408,14 +409,17 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
   out.binding = *nearest;
   out.ruled_out.assign(n, 0);
   out.contact_aware = o.contact_aware;
+  out.nearest_ms = ms_since(t_nearest);
   if (n == 0 || !o.contact_aware) return out;
 
+  const auto t_normals = std::chrono::steady_clock::now();
   std::vector<float> normal;
   std::vector<std::uint8_t> flat;
   gaussian_normals(cloud, normal, flat);
   std::size_t flat_count = 0;
   for (std::uint8_t f : flat) flat_count += f;
   out.flat_fraction = static_cast<double>(flat_count) / static_cast<double>(n);
+  out.normals_ms = ms_since(t_normals);
   if (out.flat_fraction < o.min_flat_fraction) {
     out.normals_used = false;
     return out;
@@ -444,6 +448,8 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
   go.max_colour_step = kColourStep;
   const detail::SurfaceGraph graph =
       detail::surface_graph(cloud.pos, normal, flat, cloud.sh_dc, cuts, go);
+  out.graph_ms = ms_since(t0);
+  const auto t_orient = std::chrono::steady_clock::now();
   std::vector<std::uint8_t> sure;  // [N] 1 where the outward sign is known
   {
     std::vector<float> hint(n, 0.0f), disc(n, 0.0f);
@@ -463,11 +469,13 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
           }
         });
     const std::vector<std::int8_t> open = detail::open_side(
-        cloud.pos, normal, flat, disc, std::max(kAirVoxel * scale, 1.8f * spacing));
+        cloud.pos, normal, flat, disc, std::max(kAirVoxel * scale, 1.8f * spacing), o.thread_count);
     out.flipped = detail::orient_normals(graph, normal, flat, open, hint, sure);
     for (const std::int8_t v : open) out.open_air += v != 0;
     for (const std::uint8_t v : sure) out.oriented += v;
   }
+  out.orient_ms = ms_since(t_orient);
+  const auto t_fit = std::chrono::steady_clock::now();
   Decider decider{model,
                   cloud.pos,
                   normal,
@@ -513,11 +521,14 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
           }
         });
   }
+  out.fit_ms = ms_since(t_fit);
+  const auto t_decide = std::chrono::steady_clock::now();
   splatrig::detail::parallel_for(
       n, o.thread_count, kMinPerThread, [&](std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end; ++i)
           decider.decide(i, nearest->bone[i], out.binding.bone[i], out.ruled_out[i]);
       });
+  out.decide_ms = ms_since(t_decide);
   out.model_ms = ms_since(t0);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint16_t a = nearest->bone[i], b = out.binding.bone[i];

@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <numeric>
 #include <utility>
+
+#include "splatrig/core/parallel_for.h"
 
 namespace splatrig::rig::detail {
 
@@ -18,6 +21,7 @@ constexpr float kS = 0.707106781f;      // cos and sin of 45 degrees
 constexpr float kCircle[kDiscPoints][2] = {{1, 0},  {kS, kS},   {0, 1},  {-kS, kS},
                                            {-1, 0}, {-kS, -kS}, {0, -1}, {kS, -kS}};
 constexpr std::size_t kMaxCells = std::size_t{1} << 28;
+constexpr std::size_t kMinPerThread = 4096;
 
 // Root of i and i's sign parity relative to it; points the path at the root.
 std::pair<std::uint32_t, std::uint8_t> find(std::vector<std::uint32_t>& parent,
@@ -48,7 +52,8 @@ inline float dot3(const float* a, const float* b) {
 
 std::vector<std::int8_t> open_side(std::span<const float> pos, std::span<const float> normal,
                                    std::span<const std::uint8_t> flat,
-                                   std::span<const float> disc_radius, float voxel_m) {
+                                   std::span<const float> disc_radius, float voxel_m,
+                                   int thread_count) {
   const std::size_t n = flat.size();
   std::vector<std::int8_t> out(n, 0);
   if (n == 0 || !(voxel_m > 0)) return out;
@@ -80,27 +85,35 @@ std::vector<std::int8_t> open_side(std::span<const float> pos, std::span<const f
   };
   // 0 empty, 1 occupied, 2 air (empty and reachable from the border, 6-connected).
   std::vector<std::uint8_t> grid(static_cast<std::size_t>(cells), 0);
-  for (std::size_t i = 0; i < n; ++i) {
+  // Threads mark cells concurrently: every mark is the same value, so the grid is the same.
+  const auto mark = [&](const float* p) {
     long c[3];
-    const float* p = &pos[3 * i];
-    if (cell_of(p, c)) grid[index(c)] = 1;
-    if (!flat[i] || !(disc_radius[i] > 0.0f)) continue;
-    // A flat Gaussian covers a disc: points on a circle around its centre, in its plane.
-    const float* nn = &normal[3 * i];
-    const std::size_t m = std::fabs(nn[0]) < 0.6f ? 0 : 1;  // an axis away from the normal
-    float t1[3] = {-nn[m] * nn[0], -nn[m] * nn[1], -nn[m] * nn[2]};
-    t1[m] += 1.0f;
-    const float l = std::sqrt(dot3(t1, t1));
-    for (float& v : t1) v /= l;
-    const float t2[3] = {nn[1] * t1[2] - nn[2] * t1[1], nn[2] * t1[0] - nn[0] * t1[2],
-                         nn[0] * t1[1] - nn[1] * t1[0]};
-    for (std::size_t q = 0; q < kDiscPoints; ++q) {
-      const float ca = kCircle[q][0] * disc_radius[i], sa = kCircle[q][1] * disc_radius[i];
-      const float d[3] = {p[0] + ca * t1[0] + sa * t2[0], p[1] + ca * t1[1] + sa * t2[1],
-                          p[2] + ca * t1[2] + sa * t2[2]};
-      if (cell_of(d, c)) grid[index(c)] = 1;
-    }
-  }
+    if (cell_of(p, c))
+      std::atomic_ref<std::uint8_t>(grid[index(c)]).store(1, std::memory_order_relaxed);
+  };
+  splatrig::detail::parallel_for(
+      n, thread_count, kMinPerThread, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+          const float* p = &pos[3 * i];
+          mark(p);
+          if (!flat[i] || !(disc_radius[i] > 0.0f)) continue;
+          // A flat Gaussian covers a disc: points on a circle around its centre, in its plane.
+          const float* nn = &normal[3 * i];
+          const std::size_t m = std::fabs(nn[0]) < 0.6f ? 0 : 1;  // an axis away from the normal
+          float t1[3] = {-nn[m] * nn[0], -nn[m] * nn[1], -nn[m] * nn[2]};
+          t1[m] += 1.0f;
+          const float l = std::sqrt(dot3(t1, t1));
+          for (float& v : t1) v /= l;
+          const float t2[3] = {nn[1] * t1[2] - nn[2] * t1[1], nn[2] * t1[0] - nn[0] * t1[2],
+                               nn[0] * t1[1] - nn[1] * t1[0]};
+          for (std::size_t q = 0; q < kDiscPoints; ++q) {
+            const float ca = kCircle[q][0] * disc_radius[i], sa = kCircle[q][1] * disc_radius[i];
+            const float d[3] = {p[0] + ca * t1[0] + sa * t2[0], p[1] + ca * t1[1] + sa * t2[1],
+                                p[2] + ca * t1[2] + sa * t2[2]};
+            mark(d);
+          }
+        }
+      });
   std::vector<std::size_t> queue{0};  // a corner cell, empty by the margin
   grid[0] = 2;
   const std::size_t plane = static_cast<std::size_t>(dim[1] * dim[2]);
@@ -121,22 +134,26 @@ std::vector<std::int8_t> open_side(std::span<const float> pos, std::span<const f
         queue.push_back(w);
       }
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!flat[i]) continue;
-    bool air[2] = {false, false};
-    for (std::size_t side = 0; side < 2; ++side)
-      for (const float step : {1.0f, 2.0f}) {
-        const float s = (side == 0 ? step : -step) * voxel_m;
-        const float p[3] = {pos[3 * i] + s * normal[3 * i], pos[3 * i + 1] + s * normal[3 * i + 1],
-                            pos[3 * i + 2] + s * normal[3 * i + 2]};
-        long c[3];
-        if (!cell_of(p, c) || grid[index(c)] == 2) {
-          air[side] = true;
-          break;
+  splatrig::detail::parallel_for(
+      n, thread_count, kMinPerThread, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+          if (!flat[i]) continue;
+          bool air[2] = {false, false};
+          for (std::size_t side = 0; side < 2; ++side)
+            for (const float step : {1.0f, 2.0f}) {
+              const float s = (side == 0 ? step : -step) * voxel_m;
+              const float p[3] = {pos[3 * i] + s * normal[3 * i],
+                                  pos[3 * i + 1] + s * normal[3 * i + 1],
+                                  pos[3 * i + 2] + s * normal[3 * i + 2]};
+              long c[3];
+              if (!cell_of(p, c) || grid[index(c)] == 2) {
+                air[side] = true;
+                break;
+              }
+            }
+          out[i] = air[0] == air[1] ? 0 : air[0] ? 1 : -1;
         }
-      }
-    out[i] = air[0] == air[1] ? 0 : air[0] ? 1 : -1;
-  }
+      });
   return out;
 }
 

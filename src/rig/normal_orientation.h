@@ -32,10 +32,12 @@ inline constexpr double kSureAgreement = 0.8;
 // Per Gaussian which way its normal's line leaves the body into the open air: +1 along the
 // normal, -1 against it, 0 where that cannot be told (both ways or neither) or not flat.
 // pos, normal [N, 3]; flat [N]; disc_radius [N], metres (the radius each flat Gaussian marks
-// around its centre in its plane). Returns all 0 for a grid over 2^28 cells.
+// around its centre in its plane). Returns all 0 for a grid over 2^28 cells. The same for every
+// thread count (0: all).
 std::vector<std::int8_t> open_side(std::span<const float> pos, std::span<const float> normal,
                                    std::span<const std::uint8_t> flat,
-                                   std::span<const float> disc_radius, float voxel_m);
+                                   std::span<const float> disc_radius, float voxel_m,
+                                   int thread_count = 0);
 
 // Flips normal[3i..3i+2] of the flat Gaussians to point outwards (steps 1 and 2); returns how
 // many were flipped. open [N] from open_side, hint [N]. sure [N] (written): 1 where the sign is

@@ -2,8 +2,10 @@
 #include "surface_graph.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 #include "splatrig/core/parallel_for.h"
 #include "splatrig/core/sh.h"
@@ -14,6 +16,12 @@ namespace {
 
 constexpr std::size_t kMinPerThread = 4096;
 constexpr int kMaxNeighbours = 16;
+// The k nearest are first looked for within this share of the radius (on a surface sampled
+// evenly, k = 10 lie within about half of a 3.5-spacing radius).
+constexpr float kTight = 0.6f;
+// A row of cells is skipped by its distance from the point less this much of a cell, so that
+// rounding in the cell of a point never skips a row that holds a candidate.
+constexpr float kGapSlack = 1e-3f;
 
 inline std::uint64_t cell_key(std::int32_t x, std::int32_t y, std::int32_t z) {
   // 21 bits per axis, offset so that negative coordinates stay distinct.
@@ -23,12 +31,16 @@ inline std::uint64_t cell_key(std::int32_t x, std::int32_t y, std::int32_t z) {
   return (f(x) << 42) | (f(y) << 21) | f(z);
 }
 
-bool crosses(const CutDisk& d, const float* p, const float* q) {
-  float sp = 0, sq = 0;
-  for (int c = 0; c < 3; ++c) {
-    sp += (p[c] - d.centre[static_cast<std::size_t>(c)]) * d.normal[static_cast<std::size_t>(c)];
-    sq += (q[c] - d.centre[static_cast<std::size_t>(c)]) * d.normal[static_cast<std::size_t>(c)];
-  }
+// p's signed distance from d's plane.
+float plane_offset(const CutDisk& d, const float* p) {
+  float s = 0;
+  for (int c = 0; c < 3; ++c)
+    s += (p[c] - d.centre[static_cast<std::size_t>(c)]) * d.normal[static_cast<std::size_t>(c)];
+  return s;
+}
+
+// Whether the segment p q, whose ends lie sp and sq from d's plane, passes through the disk.
+bool crosses(const CutDisk& d, float sp, float sq, const float* p, const float* q) {
   if (sp * sq > 0.0f || sp == sq) return false;
   const float t = sp / (sp - sq);
   float r2 = 0;
@@ -81,37 +93,106 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
   const auto cell_of = [&](const float* p, int a) {
     return static_cast<std::int32_t>(std::floor(p[a] / cell));
   };
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;  // (cell key, Gaussian)
+  // The flat Gaussians' cells, and their order by (cell key, index): a stable radix sort on the
+  // cells' rank in the cloud's box of cells (x, then y, then z, as the keys order them).
+  std::vector<std::uint32_t> order;
+  std::vector<std::array<std::int32_t, 3>> cell_xyz;  // per entry of `order`, then sorted
+  std::array<std::int32_t, 3> c_lo{INT32_MAX, INT32_MAX, INT32_MAX};
+  std::array<std::int32_t, 3> c_hi{INT32_MIN, INT32_MIN, INT32_MIN};
   for (std::size_t i = 0; i < n; ++i) {
     if (!flat[i]) continue;
     const float* p = &pos[3 * i];
-    keyed.emplace_back(cell_key(cell_of(p, 0), cell_of(p, 1), cell_of(p, 2)),
-                       static_cast<std::uint32_t>(i));
+    const std::array<std::int32_t, 3> c = {cell_of(p, 0), cell_of(p, 1), cell_of(p, 2)};
+    for (std::size_t a = 0; a < 3; ++a) {
+      c_lo[a] = std::min(c_lo[a], c[a]);
+      c_hi[a] = std::max(c_hi[a], c[a]);
+    }
+    order.push_back(static_cast<std::uint32_t>(i));
+    cell_xyz.push_back(c);
   }
-  std::sort(keyed.begin(), keyed.end());
-  const std::size_t m = keyed.size();
-  std::vector<std::uint32_t> order(m);
-  std::vector<float> sorted_pos(3 * m), sorted_normal(3 * m);
+  const std::size_t m = order.size();
+  {
+    // The rank: the cell's place in the box of cells, or its key where the box is too large
+    // (a stray Gaussian far away; the keys order the cells the same).
+    std::array<double, 3> extent{};
+    for (std::size_t a = 0; a < 3 && m > 0; ++a)
+      extent[a] = static_cast<double>(c_hi[a]) - static_cast<double>(c_lo[a]) + 1.0;
+    const bool boxed = extent[0] * extent[1] * extent[2] < 0x1p62;
+    const auto e1 = static_cast<std::uint64_t>(extent[1]),
+               e2 = static_cast<std::uint64_t>(extent[2]);
+    std::vector<std::uint64_t> rank(m), rank_tmp(m);
+    std::vector<std::uint32_t> perm(m), perm_tmp(m);
+    std::uint64_t top = 0;
+    for (std::size_t q = 0; q < m; ++q) {
+      const auto& c = cell_xyz[q];
+      rank[q] = boxed ? (static_cast<std::uint64_t>(c[0] - c_lo[0]) * e1 +
+                         static_cast<std::uint64_t>(c[1] - c_lo[1])) *
+                                e2 +
+                            static_cast<std::uint64_t>(c[2] - c_lo[2])
+                      : cell_key(c[0], c[1], c[2]);
+      top = std::max(top, rank[q]);
+      perm[q] = static_cast<std::uint32_t>(q);
+    }
+    constexpr int kDigitBits = 11;
+    constexpr std::size_t kDigits = std::size_t{1} << kDigitBits;
+    std::vector<std::uint32_t> bucket(kDigits);
+    for (int shift = 0; shift < 64 && top >> shift != 0; shift += kDigitBits) {
+      std::fill(bucket.begin(), bucket.end(), 0u);
+      for (std::size_t q = 0; q < m; ++q) ++bucket[(rank[q] >> shift) & (kDigits - 1)];
+      std::uint32_t sum = 0;
+      for (std::uint32_t& v : bucket) sum += std::exchange(v, sum);
+      for (std::size_t q = 0; q < m; ++q) {
+        const std::uint32_t at = bucket[(rank[q] >> shift) & (kDigits - 1)]++;
+        rank_tmp[at] = rank[q];
+        perm_tmp[at] = perm[q];
+      }
+      rank.swap(rank_tmp);
+      perm.swap(perm_tmp);
+    }
+    std::vector<std::array<std::int32_t, 3>> sorted_cells(m);
+    for (std::size_t q = 0; q < m; ++q) {
+      perm_tmp[q] = order[perm[q]];
+      sorted_cells[q] = cell_xyz[perm[q]];
+    }
+    order.swap(perm_tmp);
+    cell_xyz.swap(sorted_cells);
+  }
+  std::vector<float> sorted_pos(3 * m), sorted_normal(3 * m), sorted_dc(colours ? 3 * m : 0);
+  std::array<std::vector<float>, 3> sorted_xyz;  // the positions again, by axis (vectorised)
+  for (std::vector<float>& v : sorted_xyz) v.resize(m);
+  splatrig::detail::parallel_for(m, o.thread_count, kMinPerThread,
+                                 [&](std::size_t begin, std::size_t end) {
+                                   for (std::size_t q = begin; q < end; ++q)
+                                     for (std::size_t a = 0; a < 3; ++a) {
+                                       sorted_pos[3 * q + a] = pos[3 * order[q] + a];
+                                       sorted_xyz[a][q] = sorted_pos[3 * q + a];
+                                       sorted_normal[3 * q + a] = normal[3 * order[q] + a];
+                                       if (colours) sorted_dc[3 * q + a] = sh_dc[3 * order[q] + a];
+                                     }
+                                 });
   std::vector<std::uint64_t> cell_keys;   // unique, ascending
   std::vector<std::uint32_t> cell_start;  // into the sorted arrays; one past the end last
-  for (std::size_t q = 0; q < m; ++q) {
-    order[q] = keyed[q].second;
-    for (std::size_t a = 0; a < 3; ++a) {
-      sorted_pos[3 * q + a] = pos[3 * order[q] + a];
-      sorted_normal[3 * q + a] = normal[3 * order[q] + a];
-    }
-    if (q == 0 || keyed[q].first != keyed[q - 1].first) {
-      cell_keys.push_back(keyed[q].first);
+  for (std::size_t q = 0; q < m; ++q)
+    if (q == 0 || cell_xyz[q] != cell_xyz[q - 1]) {
+      cell_keys.push_back(cell_key(cell_xyz[q][0], cell_xyz[q][1], cell_xyz[q][2]));
       cell_start.push_back(static_cast<std::uint32_t>(q));
     }
-  }
   cell_start.push_back(static_cast<std::uint32_t>(m));
-  keyed = {};
+  cell_xyz = {};
+  // Every Gaussian's offset from every cut disk's plane ([disk][slot]): a join crosses a disk
+  // only where the two offsets differ in sign.
+  const std::size_t disks = cuts.size();
+  std::vector<float> offset(disks * m);
+  splatrig::detail::parallel_for(
+      m, o.thread_count, kMinPerThread, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t d = 0; d < disks; ++d)
+          for (std::size_t q = begin; q < end; ++q)
+            offset[d * m + q] = plane_offset(cuts[d], &sorted_pos[3 * q]);
+      });
   // Per Gaussian its k nearest flat neighbours within the radius (ties to the lower index), then
   // the joins among them; cell by cell. Cells come in key order, and so does each row of their
   // neighbourhoods (a translation keeps the order of the keys), so every row's range is found by
-  // moving a cursor forwards: a walk over the cells per row, no search per cell. Rows nearest
-  // the cell first, so that the k nearest fill early and later candidates are mostly refused.
+  // moving a cursor forwards: a walk over the cells per row, no search per cell.
   std::vector<std::uint32_t> join(n * static_cast<std::size_t>(k_max), kNoJoin);
   const float r2 = o.radius_m * o.radius_m;
   constexpr std::size_t kRows = (2 * kReach + 1) * (2 * kReach + 1);
@@ -130,6 +211,7 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
         std::array<Candidate, kMaxNeighbours> best{};
         std::array<std::pair<std::uint32_t, std::uint32_t>, kRows> rows{};
         std::array<std::size_t, kRows> lo_cursor{}, hi_cursor{};
+        std::vector<std::pair<float, std::uint32_t>> within(256);  // (squared distance, slot)
         for (std::size_t c = cell_begin; c < cell_end; ++c) {
           const float* p0 = &sorted_pos[3 * static_cast<std::size_t>(cell_start[c])];
           const std::int32_t cx = cell_of(p0, 0), cy = cell_of(p0, 1), cz = cell_of(p0, 2);
@@ -153,24 +235,46 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
           for (std::uint32_t s_i = cell_start[c]; s_i < cell_start[c + 1]; ++s_i) {
             const std::uint32_t i = order[s_i];
             const float* p = &sorted_pos[3 * static_cast<std::size_t>(s_i)];
-            // The k nearest within the radius by (distance, index), kept sorted by insertion:
-            // the rows come nearest first, so the k-th distance soon shrinks and most later
-            // candidates are refused by one comparison.
+            // The k nearest within the radius by (distance, index). First only those within
+            // kTight of the radius: rows that lie farther are skipped whole, and when at least
+            // k are that near, they hold the k nearest; otherwise again within the radius.
+            const float fx = p[0] - static_cast<float>(cx) * cell;  // in the cell, 0..cell
+            const float fy = p[1] - static_cast<float>(cy) * cell;
             int found = 0;
-            for (const auto& [lo, hi] : rows)
-              for (std::uint32_t s = lo; s < hi; ++s) {
-                const float* q = &sorted_pos[3 * static_cast<std::size_t>(s)];
-                const float ex = q[0] - p[0], ey = q[1] - p[1], ez = q[2] - p[2];
-                const Candidate cand{ex * ex + ey * ey + ez * ez, order[s], s};
-                if (found == k_max ? !(cand < best[static_cast<std::size_t>(k_max - 1)])
-                                   : !(cand.d2 < r2))
-                  continue;
-                if (s == s_i) continue;
+            for (const float limit2 : {kTight * kTight * r2, r2}) {
+              std::size_t count = 0;
+              for (std::size_t r = 0; r < kRows; ++r) {
+                const auto gap = [&](std::int32_t d, float f) {
+                  const float g = d > 0   ? static_cast<float>(d) * cell - f
+                                  : d < 0 ? f - static_cast<float>(d + 1) * cell
+                                          : 0.0f;
+                  return std::max(0.0f, g - kGapSlack * cell);
+                };
+                const float gx = gap(row_offset[r][0], fx), gy = gap(row_offset[r][1], fy);
+                if (gx * gx + gy * gy >= limit2) continue;
+                const std::uint32_t lo = rows[r].first, hi = rows[r].second;
+                if (within.size() < count + (hi - lo)) within.resize(2 * (count + (hi - lo)));
+                const float* x = sorted_xyz[0].data();
+                const float* y = sorted_xyz[1].data();
+                const float* z = sorted_xyz[2].data();
+                for (std::uint32_t s = lo; s < hi; ++s) {
+                  const float ex = x[s] - p[0], ey = y[s] - p[1], ez = z[s] - p[2];
+                  const float d2 = ex * ex + ey * ey + ez * ez;
+                  within[count] = {d2, s};
+                  count += static_cast<std::size_t>((d2 < limit2) & (s != s_i));
+                }
+              }
+              if (count < static_cast<std::size_t>(k_max) && limit2 < r2) continue;
+              for (std::size_t u = 0; u < count; ++u) {
+                const Candidate cand{within[u].first, order[within[u].second], within[u].second};
+                if (found == k_max && !(cand < best[static_cast<std::size_t>(k_max - 1)])) continue;
                 int at = found == k_max ? k_max - 1 : found++;
                 for (; at > 0 && cand < best[static_cast<std::size_t>(at - 1)]; --at)
                   best[static_cast<std::size_t>(at)] = best[static_cast<std::size_t>(at - 1)];
                 best[static_cast<std::size_t>(at)] = cand;
               }
+              break;
+            }
             const float* np = &sorted_normal[3 * static_cast<std::size_t>(s_i)];
             int kept = 0;
             for (int b = 0; b < found; ++b) {
@@ -183,15 +287,16 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
               if (std::fabs(nq[0] * vx + nq[1] * vy + nq[2] * vz) >= o.plane_tolerance_m) continue;
               if (std::fabs(np[0] * nq[0] + np[1] * nq[1] + np[2] * nq[2]) < o.normal_cos) continue;
               if (colours) {
-                const float* ci = &sh_dc[3 * static_cast<std::size_t>(i)];
-                const float* cj = &sh_dc[3 * static_cast<std::size_t>(j)];
+                const float* ci = &sorted_dc[3 * static_cast<std::size_t>(s_i)];
+                const float* cj = &sorted_dc[3 * static_cast<std::size_t>(cand.slot)];
                 if (std::fabs(ci[0] - cj[0]) > max_dc_step ||
                     std::fabs(ci[1] - cj[1]) > max_dc_step ||
                     std::fabs(ci[2] - cj[2]) > max_dc_step)
                   continue;
               }
               bool cut = false;
-              for (const CutDisk& d : cuts) cut = cut || crosses(d, p, q);
+              for (std::size_t d = 0; d < disks; ++d)
+                cut = cut || crosses(cuts[d], offset[d * m + s_i], offset[d * m + cand.slot], p, q);
               if (cut) continue;
               join[static_cast<std::size_t>(i) * static_cast<std::size_t>(k_max) +
                    static_cast<std::size_t>(kept++)] = j;

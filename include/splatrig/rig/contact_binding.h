@@ -101,6 +101,10 @@ struct ContactBinding {
   std::size_t open_air = 0;  // ... of which the open air told the sign
   std::size_t oriented = 0;  // ... sure of their sign (the open air or a sure patch)
   double scale = 1;          // the skeleton's height / 1.75 m
+  // Wall time of the steps, ms: nearest-bone binding (with the reach), normals, the surface
+  // graph (with the thicknesses and cut disks), orienting the normals, fitting the part model,
+  // deciding every Gaussian; model_ms is graph to decide, patch_ms the patches and props.
+  double nearest_ms = 0, normals_ms = 0, graph_ms = 0, orient_ms = 0, fit_ms = 0, decide_ms = 0;
   double model_ms = 0, patch_ms = 0;
 };
 
