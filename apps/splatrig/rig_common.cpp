@@ -95,8 +95,8 @@ Result<std::vector<std::pair<std::string, io::Image>>> binding_pictures(const ri
   if (Status s = rig::paint_segmentation(painted, rig.binding); !s) return s;
   for (const auto& [name, yaw] : {std::pair<const char*, double>{"segmentation_side.png", 90.0},
                                   {"segmentation_back.png", 180.0}}) {
-    if (Status s =
-            renderer.render(painted, motion::animation_camera(rig.avatar, width, height, yaw), ro, &frame);
+    if (Status s = renderer.render(
+            painted, motion::animation_camera(rig.avatar, width, height, yaw), ro, &frame);
         !s)
       return s;
     out.emplace_back(prefix + name, render::to_image(frame));
@@ -116,8 +116,8 @@ Result<std::vector<std::pair<std::string, io::Image>>> binding_pictures(const ri
   sheet.pixels.assign(static_cast<std::size_t>(sheet.width) * height * 3, 0);
   int slot = 0;
   for (const double yaw : {0.0, 90.0, 180.0}) {
-    if (Status s =
-            renderer.render(painted, motion::animation_camera(rig.avatar, width, height, yaw), ro, &frame);
+    if (Status s = renderer.render(
+            painted, motion::animation_camera(rig.avatar, width, height, yaw), ro, &frame);
         !s)
       return s;
     const io::Image img = render::to_image(frame);
@@ -236,6 +236,14 @@ nlohmann::ordered_json contact_json(const rig::ContactBinding& c) {
           {"normals_sure", c.oriented},
           {"model_ms", c.model_ms},
           {"patch_ms", c.patch_ms},
+          {"step_ms",
+           {{"nearest", c.nearest_ms},
+            {"normals", c.normals_ms},
+            {"graph", c.graph_ms},
+            {"orient", c.orient_ms},
+            {"fit", c.fit_ms},
+            {"decide", c.decide_ms},
+            {"patches", c.patch_ms}}},
           {"props", props_json(c.props)}};
 }
 
@@ -251,7 +259,8 @@ std::string joint_names_help() {
   return out + ".";
 }
 
-Result<std::vector<handoff::NamedMotion>> read_named_motions(const std::vector<std::string>& paths) {
+Result<std::vector<handoff::NamedMotion>> read_named_motions(
+    const std::vector<std::string>& paths) {
   std::vector<handoff::NamedMotion> motions;
   for (const std::string& path : paths) {
     Result<motion::Motion> m = motion::read_motion_or_pose(path);

@@ -16,8 +16,8 @@
 #include "splatrig/render/camera.h"
 #include "splatrig/rig/contact_binding.h"
 #include "splatrig/rig/pose.h"
-#include "splatrig/rig/rig_posing.h"
 #include "splatrig/rig/rig_dir.h"
+#include "splatrig/rig/rig_posing.h"
 #include "splatrig/rig/skinning.h"
 
 namespace splatrig::cli {
@@ -51,7 +51,8 @@ class OutputGuard {
   bool keep_ = false;
 };
 
-// --weights hard|smooth: with smooth, rig::add_smooth_weights(); hard leaves rig.weights empty. kUsage for another word.
+// --weights hard|smooth: with smooth, rig::add_smooth_weights(); hard leaves rig.weights empty.
+// kUsage for another word.
 Status add_skin_weights(rig::RigData& rig, const std::string& weights_option, int threads);
 
 // Weight pictures for inspection, when the rig has weights: "weights_<joint name>.png" for the
@@ -88,7 +89,8 @@ Result<std::vector<rig::Attachment>> parse_attachments(const std::vector<std::st
 // The contact-aware binding's figures for reports: a line (and one per reach or prop), and a
 // JSON object {"reached", "changed", "by_model", "by_patch", "normals_used", "flat_fraction",
 // "normals_flipped", "normals_by_open_air", "normals_sure" (contact_binding.h), "model_ms",
-// "patch_ms", "props"}.
+// "patch_ms", "step_ms" (each step's wall time: nearest, normals, graph, orient, fit, decide,
+// patches), "props"}.
 std::string contact_summary(const rig::ContactBinding& contact);
 nlohmann::ordered_json contact_json(const rig::ContactBinding& contact);
 
