@@ -125,11 +125,13 @@ struct Decider {
     std::array<float, kBodyRegionCount> cost;
     cost.fill(std::numeric_limits<float>::infinity());
     const float reach2 = cost_reach * cost_reach;
+    detail::segment_distances_squared(model.lanes, p, d2.data());
     for (std::size_t k = 0; k < model.frame.size(); ++k) {
       const detail::BoneFrame& f = model.frame[k];
-      d2[k] = detail::segment_distance_squared(f, p);
       if (d2[k] >= reach2) continue;
       float& c = cost[static_cast<std::size_t>(f.part)];
+      // A bone whose radii all lie farther from the point than its part's best cost so far
+      // cannot lower it.
       c = std::min(c, model.surface_cost(static_cast<int>(k), p, n, sure[i] != 0));
     }
     return cost;
@@ -160,14 +162,12 @@ struct Decider {
             distance2(p, rest[static_cast<std::size_t>(attachment_joint(b))]) <=
                 static_cast<double>(junction) * junction)
           continue;
-        const bool on_seam = seam(p, a, b);
         if (cb - ca > margin) {
           ruled |= region_bit(b);
-          if (!on_seam) touching |= region_bit(b);
-        }
-        if (ca - cb > margin) {
+          if (!seam(p, a, b)) touching |= region_bit(b);
+        } else if (ca - cb > margin) {
           ruled |= region_bit(a);
-          if (!on_seam) touching |= region_bit(a);
+          if (!seam(p, a, b)) touching |= region_bit(a);
         }
       }
     if (ruled == 0) return;
@@ -198,8 +198,7 @@ struct Decider {
   // Nearest bone of one part (kUnbound if the part has none).
   std::uint16_t nearest_of_part(std::size_t i, BodyRegion part) const {
     std::array<float, kMaxBones> d2;
-    for (std::size_t k = 0; k < model.frame.size(); ++k)
-      d2[k] = detail::segment_distance_squared(model.frame[k], &pos[3 * i]);
+    detail::segment_distances_squared(model.lanes, &pos[3 * i], d2.data());
     return nearest_allowed(d2, static_cast<std::uint8_t>(~region_bit(part)));
   }
 };

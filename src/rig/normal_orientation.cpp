@@ -74,7 +74,8 @@ std::vector<std::int8_t> open_side(std::span<const float> pos, std::span<const f
   if (!(cells <= static_cast<double>(kMaxCells))) return out;  // a cloud too big: untold
   const auto cell_of = [&](const float* p, long* c) {
     for (std::size_t a = 0; a < 3; ++a) {
-      const float f = std::floor((p[a] - lo[a]) / voxel_m);
+      // floor(f) in [0, dim) exactly where f is; truncation is floor there.
+      const float f = (p[a] - lo[a]) / voxel_m;
       if (!(f >= 0.0f && f < static_cast<float>(dim[a]))) return false;
       c[a] = static_cast<long>(f);
     }
@@ -114,25 +115,62 @@ std::vector<std::int8_t> open_side(std::span<const float> pos, std::span<const f
           }
         }
       });
-  std::vector<std::size_t> queue{0};  // a corner cell, empty by the margin
-  grid[0] = 2;
-  const std::size_t plane = static_cast<std::size_t>(dim[1] * dim[2]);
-  for (std::size_t q = 0; q < queue.size(); ++q) {
-    const std::size_t v = queue[q];
-    const long c[3] = {
-        static_cast<long>(v / plane),
-        static_cast<long>(v / static_cast<std::size_t>(dim[2]) % static_cast<std::size_t>(dim[1])),
-        static_cast<long>(v % static_cast<std::size_t>(dim[2]))};
-    for (std::size_t a = 0; a < 3; ++a)
-      for (long s = -1; s <= 1; s += 2) {
-        long d[3] = {c[0], c[1], c[2]};
-        d[a] += s;
-        if (d[a] < 0 || d[a] >= dim[a]) continue;
-        const std::size_t w = index(d);
-        if (grid[w] != 0) continue;
-        grid[w] = 2;
-        queue.push_back(w);
+  // The air: every empty cell joined to the grid's border layer, which the margin leaves empty
+  // and so all air and joined. A flood fill from the empty cells next to the border layer then
+  // never leaves the grid (no bounds checks); a border cell a disc reached (a huge disc) has the
+  // fill start at a corner with bounds checks instead.
+  const std::size_t d0 = static_cast<std::size_t>(dim[0]), d1 = static_cast<std::size_t>(dim[1]),
+                    d2 = static_cast<std::size_t>(dim[2]);
+  const std::size_t plane = d1 * d2;
+  bool border_empty = d0 >= 3 && d1 >= 3 && d2 >= 3;
+  std::vector<std::size_t> queue;
+  // Calls f(cell) for every cell with a coordinate `at` or dim - 1 - at on some axis and all
+  // within [at, dim - 1 - at].
+  const auto shell = [&](std::size_t at, const auto& f) {
+    for (std::size_t x = at; x + at < d0; ++x)
+      for (std::size_t y = at; y + at < d1; ++y) {
+        const bool side = x == at || x + at + 1 == d0 || y == at || y + at + 1 == d1;
+        const std::size_t z_last = d2 - 1 - at,
+                          step = side ? 1 : std::max<std::size_t>(z_last - at, 1);
+        for (std::size_t z = at; z <= z_last; z += step) f((x * d1 + y) * d2 + z);
       }
+  };
+  if (border_empty) shell(0, [&](std::size_t v) { border_empty = border_empty && grid[v] == 0; });
+  if (border_empty) {
+    shell(0, [&](std::size_t v) { grid[v] = 2; });
+    shell(1, [&](std::size_t v) {
+      if (grid[v] != 0) return;
+      grid[v] = 2;
+      queue.push_back(v);
+    });
+    const std::size_t step[3] = {1, d2, plane};
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const std::size_t v = queue[q];
+      for (std::size_t a = 0; a < 3; ++a)
+        for (const std::size_t w : {v - step[a], v + step[a]}) {
+          if (grid[w] != 0) continue;
+          grid[w] = 2;
+          queue.push_back(w);
+        }
+    }
+  } else {
+    queue.push_back(0);  // a corner cell
+    grid[0] = 2;
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const std::size_t v = queue[q];
+      const long c[3] = {static_cast<long>(v / plane), static_cast<long>(v / d2 % d1),
+                         static_cast<long>(v % d2)};
+      for (std::size_t a = 0; a < 3; ++a)
+        for (long s = -1; s <= 1; s += 2) {
+          long d[3] = {c[0], c[1], c[2]};
+          d[a] += s;
+          if (d[a] < 0 || d[a] >= dim[a]) continue;
+          const std::size_t w = index(d);
+          if (grid[w] != 0) continue;
+          grid[w] = 2;
+          queue.push_back(w);
+        }
+    }
   }
   splatrig::detail::parallel_for(
       n, thread_count, kMinPerThread, [&](std::size_t begin, std::size_t end) {

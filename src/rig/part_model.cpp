@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <mutex>
 
 #include "splatrig/core/parallel_for.h"
@@ -13,24 +14,11 @@ namespace splatrig::rig::detail {
 
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
 constexpr std::size_t kMinSamplesPerThread = 8192;
 constexpr float kFlatWeight = 256.0f;       // histogram weight of a perfectly radial flat Gaussian
 constexpr std::uint32_t kRoundWeight = 77;  // a Gaussian without a normal: 0.3 of that
 constexpr int kMinPerBin = 3;               // fewer Gaussians: the bin is empty
 constexpr float kPeakShare = 0.3f;          // the first peak must reach this share of the highest
-
-// atan2 to about 1e-5 rad, the same float operations everywhere (deterministic).
-inline float fast_atan2(float y, float x) {
-  const float ax = std::fabs(x), ay = std::fabs(y);
-  const float mx = std::max(ax, ay), mn = std::min(ax, ay);
-  if (!(mx > 0.0f)) return 0.0f;
-  const float a = mn / mx, s = a * a;
-  float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * a + a;
-  if (ay > ax) r = 1.57079637f - r;
-  if (x < 0.0f) r = 3.14159274f - r;
-  return y < 0.0f ? -r : r;
-}
 
 inline float dot3(const std::array<float, 3>& a, const float* b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -115,64 +103,20 @@ void median3x3(std::vector<float>& r, int stations) {
 
 }  // namespace
 
-LocalCoords local_coords(const BoneFrame& f, const float* p, const float* normal) {
-  const float vx = p[0] - f.a[0], vy = p[1] - f.a[1], vz = p[2] - f.a[2];
-  const float s = vx * f.u[0] + vy * f.u[1] + vz * f.u[2];
-  LocalCoords c;
-  c.t = f.length > 0.0f ? s / f.length : 0.0f;
-  const float sc = std::clamp(s, 0.0f, f.length);
-  const float rx = vx - sc * f.u[0], ry = vy - sc * f.u[1], rz = vz - sc * f.u[2];
-  c.rho = std::sqrt(rx * rx + ry * ry + rz * rz);
-  const float x1 = rx * f.e1[0] + ry * f.e1[1] + rz * f.e1[2];
-  const float x2 = rx * f.e2[0] + ry * f.e2[1] + rz * f.e2[2];
-  float sector = (fast_atan2(x2, x1) + kPi) * (static_cast<float>(kSectors) / (2.0f * kPi));
-  if (!(sector >= 0.0f)) sector = 0.0f;
-  if (sector >= static_cast<float>(kSectors)) sector -= static_cast<float>(kSectors);
-  c.sector = sector;
-  if (normal != nullptr && c.rho > 0.0f) {
-    c.facing = (normal[0] * rx + normal[1] * ry + normal[2] * rz) / c.rho;
-    c.align = std::fabs(c.facing);
-  }
-  return c;
-}
-
-float segment_distance_squared(const BoneFrame& f, const float* p) {
-  const float px = p[0] - f.a[0], py = p[1] - f.a[1], pz = p[2] - f.a[2];
-  const float dx = f.u[0] * f.length, dy = f.u[1] * f.length, dz = f.u[2] * f.length;
-  float t = (px * dx + py * dy + pz * dz) * f.inv_dd;
-  t = std::clamp(t, 0.0f, 1.0f);
-  const float ex = px - t * dx, ey = py - t * dy, ez = pz - t * dz;
-  return ex * ex + ey * ey + ez * ez;
-}
-
-float PartModel::radius_at(int bone, const LocalCoords& c) const {
-  const BoneFrame& f = frame[static_cast<std::size_t>(bone)];
-  const std::vector<float>& r = radius[static_cast<std::size_t>(bone)];
-  const float ft = std::clamp(std::clamp(c.t, 0.0f, 1.0f) * static_cast<float>(f.stations) - 0.5f,
-                              0.0f, static_cast<float>(f.stations - 1));
-  const int t0 = static_cast<int>(ft), t1 = std::min(t0 + 1, f.stations - 1);
-  const float wt = ft - static_cast<float>(t0);
-  float fs = c.sector - 0.5f;
-  if (fs < 0.0f) fs += static_cast<float>(kSectors);
-  const int s0 = static_cast<int>(fs) % kSectors, s1 = (s0 + 1) % kSectors;
-  const float ws = fs - std::floor(fs);
-  const auto at = [&](int a, int s) { return r[static_cast<std::size_t>(a * kSectors + s)]; };
-  return (1.0f - wt) * ((1.0f - ws) * at(t0, s0) + ws * at(t0, s1)) +
-         wt * ((1.0f - ws) * at(t1, s0) + ws * at(t1, s1));
+void PartModel::update_radius_range() {
+  radius_range.assign(radius.size(), {std::numeric_limits<float>::infinity(),
+                                      -std::numeric_limits<float>::infinity()});
+  for (std::size_t k = 0; k < radius.size(); ++k)
+    for (const float r : radius[k])
+      if (std::isfinite(r)) {
+        radius_range[k][0] = std::min(radius_range[k][0], r);
+        radius_range[k][1] = std::max(radius_range[k][1], r);
+      }
 }
 
 float PartModel::surface_distance(int bone, const float* p) const {
   const LocalCoords c = local_coords(frame[static_cast<std::size_t>(bone)], p, nullptr);
   return c.rho - radius_at(bone, c);
-}
-
-float PartModel::surface_cost(int bone, const float* p, const float* normal, bool sure) const {
-  const LocalCoords c = local_coords(frame[static_cast<std::size_t>(bone)], p, normal);
-  const float cost = std::fabs(c.rho - radius_at(bone, c));
-  if (normal == nullptr) return cost;
-  // An outward normal pointing at the bone: the surface faces this part from outside.
-  if (sure && c.facing < kFacingInward) return cost + facing_m;
-  return cost + normal_weight_m * (1.0f - c.align);
 }
 
 PartModel make_part_model(const Skeleton& skeleton, BoneSet set, const PartModelOptions& o) {
@@ -211,6 +155,16 @@ PartModel make_part_model(const Skeleton& skeleton, BoneSet set, const PartModel
     f.bins = static_cast<int>(std::ceil(f.reach / m.bin_m)) + 1;
     m.radius[k].assign(static_cast<std::size_t>(f.stations * kSectors), 0.03f * o.scale);
   }
+  m.update_radius_range();
+  for (const BoneFrame& f : m.frame) {
+    m.lanes.ax.push_back(f.a[0]);
+    m.lanes.ay.push_back(f.a[1]);
+    m.lanes.az.push_back(f.a[2]);
+    m.lanes.dx.push_back(f.u[0] * f.length);
+    m.lanes.dy.push_back(f.u[1] * f.length);
+    m.lanes.dz.push_back(f.u[2] * f.length);
+    m.lanes.inv_dd.push_back(f.inv_dd);
+  }
   return m;
 }
 
@@ -224,18 +178,30 @@ void fit_radii(PartModel& model, std::span<const float> pos, std::span<const flo
                                                          model.frame[k].bins);
   std::vector<std::uint32_t> hist(offset.back(), 0);
   std::vector<std::uint32_t> bin_count(bones * kMaxStations * kSectors, 0);
+  // The bones each Gaussian counts for: all in the first fit, those of its part after.
+  std::vector<std::size_t> all_bones(bones);
+  std::array<std::vector<std::size_t>, kBodyRegionCount + 1> part_bones;  // the last: none
+  for (std::size_t k = 0; k < bones; ++k) {
+    all_bones[k] = k;
+    part_bones[static_cast<std::size_t>(model.frame[k].part)].push_back(k);
+  }
   std::mutex merge;
   splatrig::detail::parallel_for(
       sample.size(), thread_count, kMinSamplesPerThread, [&](std::size_t begin, std::size_t end) {
         std::vector<std::uint32_t> h(hist.size(), 0), c(bin_count.size(), 0);
+        std::vector<float> d2(bones);
         for (std::size_t q = begin; q < end; ++q) {
           const std::size_t i = sample[q];
           const float* p = &pos[3 * i];
           const bool has_normal = flat[i] != 0;
-          for (std::size_t k = 0; k < bones; ++k) {
+          if (member.empty()) segment_distances_squared(model.lanes, p, d2.data());  // all at once
+          const std::vector<std::size_t>& counted =
+              member.empty() ? all_bones
+                             : part_bones[std::min<std::size_t>(member[i], kBodyRegionCount)];
+          for (const std::size_t k : counted) {
             const BoneFrame& f = model.frame[k];
-            if (!member.empty() && member[i] != static_cast<std::uint8_t>(f.part)) continue;
-            if (segment_distance_squared(f, p) >= f.reach * f.reach) continue;
+            const float dk = member.empty() ? d2[k] : segment_distance_squared(f, p);
+            if (dk >= f.reach * f.reach) continue;
             const LocalCoords lc = local_coords(f, p, has_normal ? &normal[3 * i] : nullptr);
             if (lc.t < 0.0f || lc.t > 1.0f) continue;
             const int bin = static_cast<int>(lc.rho / model.bin_m);
@@ -293,6 +259,7 @@ void fit_radii(PartModel& model, std::span<const float> pos, std::span<const flo
     fill_holes(r, f.stations, 6.0f * model.bin_m);
     median3x3(r, f.stations);
   }
+  model.update_radius_range();
 }
 
 }  // namespace splatrig::rig::detail

@@ -17,10 +17,10 @@ namespace splatrig::rig::detail {
 inline constexpr std::size_t kRigFileHeaderBytes = 32;
 
 struct RigFileFormat {
-  const char* magic;         // 8 characters, not terminated
+  const char* magic;  // 8 characters, not terminated
   std::uint32_t version;
   std::size_t bytes_per_gaussian;
-  std::string_view kind;     // "binding", "skin weights": in messages
+  std::string_view kind;      // "binding", "skin weights": in messages
   std::string_view not_this;  // the message for a wrong magic
 };
 

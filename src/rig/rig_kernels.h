@@ -17,7 +17,7 @@ namespace splatrig::rig::detail {
 // One bone's rigid transform in the form the per-Gaussian loops use: float matrices rounded
 // once from double, and the bone's SH rotation.
 struct RigidKernel {
-  bool identity = true;  // exactly the identity: Gaussians on it are not touched
+  bool identity = true;             // exactly the identity: Gaussians on it are not touched
   std::array<float, 9> rotation{};  // [3, 3] row-major
   std::array<float, 3> translation{};
   std::array<float, 16> quat_left{};  // [4, 4] row-major, q -> q_R (x) q

@@ -28,7 +28,8 @@ Status add_attachments(RigData& rig, std::vector<Attachment> detected,
   return Status::ok();
 }
 
-Result<BoundRig> bind_avatar(GaussianCloud avatar, Skeleton skeleton, const AvatarBindOptions& options) {
+Result<BoundRig> bind_avatar(GaussianCloud avatar, Skeleton skeleton,
+                             const AvatarBindOptions& options) {
   BoundRig out;
   RigData& r = out.rig;
   r.avatar = std::move(avatar);
@@ -61,7 +62,8 @@ Result<BoundRig> bind_avatar(GaussianCloud avatar, Skeleton skeleton, const Avat
 Status add_smooth_weights(RigData& rig, int thread_count) {
   SmoothWeightOptions o;
   o.thread_count = thread_count;
-  Result<SkinWeights> w = smooth_weights(rig.avatar.pos, rig.binding, rig.skeleton, o, rig.ruled_out);
+  Result<SkinWeights> w =
+      smooth_weights(rig.avatar.pos, rig.binding, rig.skeleton, o, rig.ruled_out);
   if (!w) return w.status();
   rig.weights = std::move(*w);
   return Status::ok();

@@ -22,6 +22,9 @@ constexpr float kTight = 0.6f;
 // A row of cells is skipped by its distance from the point less this much of a cell, so that
 // rounding in the cell of a point never skips a row that holds a candidate.
 constexpr float kGapSlack = 1e-3f;
+// An offset from a cut disk's plane this large (metres) is clearly on its side: the product of
+// two of them is far from float's underflow.
+constexpr float kClearSide = 1e-15f;
 
 inline std::uint64_t cell_key(std::int32_t x, std::int32_t y, std::int32_t z) {
   // 21 bits per axis, offset so that negative coordinates stay distinct.
@@ -181,13 +184,23 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
   cell_xyz = {};
   // Every Gaussian's offset from every cut disk's plane ([disk][slot]): a join crosses a disk
   // only where the two offsets differ in sign.
+  // And the disks each lies clearly on one side of (bit 2d above disk d's plane, 2d + 1 below;
+  // |offset| >= kClearSide, so that no product of two such offsets rounds to 0): a join between
+  // two Gaussians on the same side of every disk crosses none (up to 32 disks).
   const std::size_t disks = cuts.size();
   std::vector<float> offset(disks * m);
+  std::vector<std::uint64_t> side(m, 0);
+  std::uint64_t every_disk = 0;
+  for (std::size_t d = 0; d < disks && disks <= 32; ++d) every_disk |= std::uint64_t{1} << (2 * d);
   splatrig::detail::parallel_for(
       m, o.thread_count, kMinPerThread, [&](std::size_t begin, std::size_t end) {
         for (std::size_t d = 0; d < disks; ++d)
-          for (std::size_t q = begin; q < end; ++q)
-            offset[d * m + q] = plane_offset(cuts[d], &sorted_pos[3 * q]);
+          for (std::size_t q = begin; q < end; ++q) {
+            const float v = plane_offset(cuts[d], &sorted_pos[3 * q]);
+            offset[d * m + q] = v;
+            if (d < 32 && std::fabs(v) >= kClearSide)
+              side[q] |= std::uint64_t{1} << (2 * d + (v < 0.0f ? 1 : 0));
+          }
       });
   // Per Gaussian its k nearest flat neighbours within the radius (ties to the lower index), then
   // the joins among them; cell by cell. Cells come in key order, and so does each row of their
@@ -294,9 +307,12 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
                     std::fabs(ci[2] - cj[2]) > max_dc_step)
                   continue;
               }
+              const std::uint64_t same = side[s_i] & side[cand.slot];
               bool cut = false;
-              for (std::size_t d = 0; d < disks; ++d)
-                cut = cut || crosses(cuts[d], offset[d * m + s_i], offset[d * m + cand.slot], p, q);
+              if (disks > 32 || ((same | (same >> 1)) & every_disk) != every_disk)
+                for (std::size_t d = 0; d < disks; ++d)
+                  cut =
+                      cut || crosses(cuts[d], offset[d * m + s_i], offset[d * m + cand.slot], p, q);
               if (cut) continue;
               join[static_cast<std::size_t>(i) * static_cast<std::size_t>(k_max) +
                    static_cast<std::size_t>(kept++)] = j;

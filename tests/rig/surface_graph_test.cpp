@@ -1,7 +1,8 @@
 // The surface graph's neighbour search (private to rig, included from src/rig): its joins are the
 // k nearest within the radius by (distance, index), as a brute-force search finds them, on clouds
 // with duplicate points (ties), points on cell borders, sparse parts (fewer than k near) and
-// negative coordinates; and the same for every thread count.
+// negative coordinates; cut disks drop exactly the joins through them; and the same for every
+// thread count.
 #include "../../src/rig/surface_graph.h"
 
 #include <gtest/gtest.h>
@@ -107,6 +108,56 @@ TEST(SurfaceGraph, NeighboursAreTheKNearestWithinTheRadius) {
     EXPECT_GT(full, 1000u) << "k = " << k;
     EXPECT_GE(partial, 40u) << "k = " << k;
   }
+}
+
+// Where the segment p q meets the plane x = x0, its distance from (x0, y0, z0) (in the plane);
+// -1 where it does not meet it.
+double crossing_radius(const float* p, const float* q, double x0, double y0, double z0) {
+  const double sp = p[0] - x0, sq = q[0] - x0;
+  if (sp * sq > 0 || sp == sq) return -1;
+  const double t = sp / (sp - sq);
+  const double y = p[1] + t * (q[1] - p[1]) - y0, z = p[2] + t * (q[2] - p[2]) - z0;
+  return std::sqrt(y * y + z * z);
+}
+
+TEST(SurfaceGraph, CutDisksDropTheJoinsThroughThem) {
+  constexpr float kRadius = 0.01f;
+  const Cloud c = test_cloud(kRadius);
+  SurfaceGraphOptions o;
+  o.radius_m = kRadius;
+  o.plane_tolerance_m = 1.0f;
+  o.normal_cos = -1.0f;
+  const SurfaceGraph all = surface_graph(c.pos, c.normal, c.flat, {}, {}, o);
+  // Two disks across the sheet (x = 0.01 and x = -0.03, normals +-x), one far away.
+  std::vector<CutDisk> cuts(3);
+  cuts[0] = {{0.01f, 0.02f, 0.0f}, {1.0f, 0.0f, 0.0f}, 0.05f};
+  cuts[1] = {{-0.03f, 0.0f, 0.0f}, {-1.0f, 0.0f, 0.0f}, 0.04f};
+  cuts[2] = {{5.0f, 5.0f, 5.0f}, {0.0f, 1.0f, 0.0f}, 0.1f};
+  const SurfaceGraph cut = surface_graph(c.pos, c.normal, c.flat, {}, cuts, o);
+  const std::size_t k = static_cast<std::size_t>(all.k);
+  std::size_t dropped = 0, kept = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    std::size_t b = 0;
+    for (std::size_t a = 0; a < k && all.join[i * k + a] != kNoJoin; ++a) {
+      const std::uint32_t j = all.join[i * k + a];
+      const float* p = &c.pos[3 * i];
+      const float* q = &c.pos[3 * static_cast<std::size_t>(j)];
+      const double r0 = crossing_radius(p, q, 0.01, 0.02, 0.0);
+      const double r1 = crossing_radius(p, q, -0.03, 0.0, 0.0);
+      const bool through = (r0 >= 0 && r0 < 0.05) || (r1 >= 0 && r1 < 0.04);
+      const bool near_rim = std::fabs(r0 - 0.05) < 1e-5 || std::fabs(r1 - 0.04) < 1e-5;
+      const bool joined = b < k && cut.join[i * k + b] == j;
+      if (joined) ++b;
+      if (near_rim) continue;  // float and double may disagree
+      EXPECT_EQ(joined, !through) << i << " -> " << j;
+      dropped += through;
+      kept += !through;
+    }
+    // The rest of the cut graph's row is empty: it keeps a subset of the joins, in order.
+    EXPECT_TRUE(b == k || cut.join[i * k + b] == kNoJoin) << i;
+  }
+  EXPECT_GT(dropped, 500u);
+  EXPECT_GT(kept, 10000u);
 }
 
 TEST(SurfaceGraph, SameJoinsForEveryThreadCount) {
