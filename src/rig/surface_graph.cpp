@@ -253,20 +253,32 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
             // k are that near, they hold the k nearest; otherwise again within the radius.
             const float fx = p[0] - static_cast<float>(cx) * cell;  // in the cell, 0..cell
             const float fy = p[1] - static_cast<float>(cy) * cell;
+            // Each row's squared distance from the point (its columns' gaps along x and y).
+            std::array<float, 2 * kReach + 1> gap_x{}, gap_y{};
+            for (std::int32_t d = -kReach; d <= kReach; ++d) {
+              const auto gap = [&](float f) {
+                const float g = d > 0   ? static_cast<float>(d) * cell - f
+                                : d < 0 ? f - static_cast<float>(d + 1) * cell
+                                        : 0.0f;
+                return std::max(0.0f, g - kGapSlack * cell);
+              };
+              gap_x[static_cast<std::size_t>(d + kReach)] = gap(fx);
+              gap_y[static_cast<std::size_t>(d + kReach)] = gap(fy);
+            }
+            std::array<float, kRows> row_gap2;
+            for (std::size_t r = 0; r < kRows; ++r) {
+              const float gx = gap_x[static_cast<std::size_t>(row_offset[r][0] + kReach)];
+              const float gy = gap_y[static_cast<std::size_t>(row_offset[r][1] + kReach)];
+              row_gap2[r] = gx * gx + gy * gy;
+            }
             int found = 0;
             for (const float limit2 : {kTight * kTight * r2, r2}) {
               std::size_t count = 0;
               for (std::size_t r = 0; r < kRows; ++r) {
-                const auto gap = [&](std::int32_t d, float f) {
-                  const float g = d > 0   ? static_cast<float>(d) * cell - f
-                                  : d < 0 ? f - static_cast<float>(d + 1) * cell
-                                          : 0.0f;
-                  return std::max(0.0f, g - kGapSlack * cell);
-                };
-                const float gx = gap(row_offset[r][0], fx), gy = gap(row_offset[r][1], fy);
-                if (gx * gx + gy * gy >= limit2) continue;
+                if (row_gap2[r] >= limit2) continue;
                 const std::uint32_t lo = rows[r].first, hi = rows[r].second;
-                if (within.size() < count + (hi - lo)) within.resize(2 * (count + (hi - lo)));
+                const std::size_t len = hi - lo;
+                if (within.size() < count + len) within.resize(2 * (count + len));
                 const float* x = sorted_xyz[0].data();
                 const float* y = sorted_xyz[1].data();
                 const float* z = sorted_xyz[2].data();
