@@ -132,6 +132,7 @@ struct Decider {
       float& c = cost[static_cast<std::size_t>(f.part)];
       // A bone whose radii all lie farther from the point than its part's best cost so far
       // cannot lower it.
+      if (model.cost_lower_bound(static_cast<int>(k), d2[k]) >= c) continue;
       c = std::min(c, model.surface_cost(static_cast<int>(k), p, n, sure[i] != 0));
     }
     return cost;
