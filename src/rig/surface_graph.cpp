@@ -26,6 +26,8 @@ constexpr float kGapSlack = 1e-3f;
 // two of them is far from float's underflow.
 constexpr float kClearSide = 1e-15f;
 
+constexpr std::int32_t kKeyHalfRange = 1 << 20;  // cell_key orders cells within +-this
+
 inline std::uint64_t cell_key(std::int32_t x, std::int32_t y, std::int32_t z) {
   // 21 bits per axis, offset so that negative coordinates stay distinct.
   const auto f = [](std::int32_t v) {
@@ -115,14 +117,13 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
   }
   const std::size_t m = order.size();
   {
-    // The rank: the cell's place in the box of cells, or its key where the box is too large
-    // (a stray Gaussian far away; the keys order the cells the same).
-    std::array<double, 3> extent{};
-    for (std::size_t a = 0; a < 3 && m > 0; ++a)
-      extent[a] = static_cast<double>(c_hi[a]) - static_cast<double>(c_lo[a]) + 1.0;
-    const bool boxed = extent[0] * extent[1] * extent[2] < 0x1p62;
-    const auto e1 = static_cast<std::uint64_t>(extent[1]),
-               e2 = static_cast<std::uint64_t>(extent[2]);
+    // The rank: the cell's place in the box of cells where every cell lies within the keys'
+    // range (then the keys order the cells the same), else its key itself.
+    bool boxed = m > 0;
+    for (std::size_t a = 0; a < 3; ++a)
+      boxed = boxed && c_lo[a] >= -kKeyHalfRange && c_hi[a] < kKeyHalfRange;
+    const auto e1 = boxed ? static_cast<std::uint64_t>(c_hi[1] - c_lo[1] + 1) : 0,
+               e2 = boxed ? static_cast<std::uint64_t>(c_hi[2] - c_lo[2] + 1) : 0;
     std::vector<std::uint64_t> rank(m), rank_tmp(m);
     std::vector<std::uint32_t> perm(m), perm_tmp(m);
     std::uint64_t top = 0;

@@ -120,6 +120,19 @@ double crossing_radius(const float* p, const float* q, double x0, double y0, dou
   return std::sqrt(y * y + z * z);
 }
 
+TEST(SurfaceGraph, AStrayGaussianFarAwayChangesNoNeighbours) {
+  // 10 km off: more cells away than the cell keys span, so the cells are ordered by key.
+  constexpr float kRadius = 0.01f;
+  Cloud c = test_cloud(kRadius);
+  add(c, 1.0e4f, 0.0f, 0.0f);
+  SurfaceGraphOptions o;
+  o.radius_m = kRadius;
+  o.plane_tolerance_m = 1.0f;
+  o.normal_cos = -1.0f;
+  const SurfaceGraph g = surface_graph(c.pos, c.normal, c.flat, {}, {}, o);
+  EXPECT_EQ(g.join, brute_force(c, kRadius, g.k));
+}
+
 TEST(SurfaceGraph, CutDisksDropTheJoinsThroughThem) {
   constexpr float kRadius = 0.01f;
   const Cloud c = test_cloud(kRadius);
