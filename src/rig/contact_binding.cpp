@@ -398,8 +398,8 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
   if (!nearest) return nearest.status();
   ContactBinding out;
   if (nearest->unbound_count() > 0) {  // a bone reaches max_distance_m past its thickness
-    Result<std::vector<float>> reach =
-        bone_thickness(cloud.pos, *nearest, skeleton, SmoothWeightOptions{}.min_thickness_m);
+    Result<std::vector<float>> reach = bone_thickness(
+        cloud.pos, *nearest, skeleton, SmoothWeightOptions{}.min_thickness_m, o.thread_count);
     if (!reach) return reach.status();
     for (float& r : *reach) r += o.max_distance_m;
     Result<std::size_t> reached = bind_within_reach(cloud.pos, segments, *reach, *nearest);
@@ -435,7 +435,8 @@ Result<ContactBinding> bind_contact_aware(const GaussianCloud& cloud, const Skel
 
   // The surface graph, cut where the limbs meet the torso, and the normals turned outwards
   // (normal_orientation.h).
-  Result<std::vector<float>> thickness = bone_thickness(cloud.pos, *nearest, skeleton, 0.005f);
+  Result<std::vector<float>> thickness =
+      bone_thickness(cloud.pos, *nearest, skeleton, 0.005f, o.thread_count);
   if (!thickness) return thickness.status();
   const std::vector<detail::CutDisk> cuts = cut_disks(set, rest, *thickness);
   detail::SurfaceGraphOptions go;

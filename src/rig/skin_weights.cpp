@@ -307,12 +307,13 @@ Status check_options(const SmoothWeightOptions& o) {
 }  // namespace
 
 Result<std::vector<float>> bone_thickness(std::span<const float> pos, const Binding& hard,
-                                          const Skeleton& skeleton, float min_thickness_m) {
+                                          const Skeleton& skeleton, float min_thickness_m,
+                                          int thread_count) {
   if (Status s = check_inputs(pos, hard, skeleton); !s) return s;
   if (!std::isfinite(min_thickness_m) || !(min_thickness_m > 0.0f))
     return usage_error("skin weights: minimum thickness must be a finite number > 0");
   const Model m = build_model(rig_joint_positions(skeleton), hard.bone_set);
-  return thickness_of(pos, hard, m, min_thickness_m, 0);
+  return thickness_of(pos, hard, m, min_thickness_m, thread_count);
 }
 
 Result<SkinWeights> smooth_weights(std::span<const float> pos, const Binding& hard,

@@ -109,9 +109,11 @@ Result<SkinWeights> smooth_weights(std::span<const float> pos, const Binding& ha
                                    std::span<const std::uint8_t> ruled_out = {});
 
 // Bone thickness r per bone ([bone_count]): median segment distance of its hard-bound Gaussians,
-// at least min_thickness_m. Exposed for tests and the CLI's report. Same argument checks.
+// at least min_thickness_m. Exposed for tests and the CLI's report. Same argument checks; the
+// same for every thread count (0: all).
 Result<std::vector<float>> bone_thickness(std::span<const float> pos, const Binding& hard,
-                                          const Skeleton& skeleton, float min_thickness_m);
+                                          const Skeleton& skeleton, float min_thickness_m,
+                                          int thread_count = 0);
 
 // Recolours the cloud by the total weight of the bones carried by `joint` (bone_carrier() ==
 // joint), heat colours black -> red -> yellow -> white for 0 -> 1; sh_rest zeroed (a flat
