@@ -162,8 +162,9 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
     cell_xyz.swap(sorted_cells);
   }
   std::vector<float> sorted_pos(3 * m), sorted_normal(3 * m), sorted_dc(colours ? 3 * m : 0);
-  std::array<std::vector<float>, 3> sorted_xyz;  // the positions again, by axis (vectorised)
-  for (std::vector<float>& v : sorted_xyz) v.resize(m);
+  // The positions again, by axis (vectorised).
+  std::array<std::vector<float>, 3> sorted_xyz{std::vector<float>(m), std::vector<float>(m),
+                                               std::vector<float>(m)};
   splatrig::detail::parallel_for(m, o.thread_count, kMinPerThread,
                                  [&](std::size_t begin, std::size_t end) {
                                    for (std::size_t q = begin; q < end; ++q)
@@ -183,13 +184,10 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
     }
   cell_start.push_back(static_cast<std::uint32_t>(m));
   cell_xyz = {};
-  // Every Gaussian's offset from every cut disk's plane ([disk][slot]): a join crosses a disk
-  // only where the two offsets differ in sign.
-  // And the disks each lies clearly on one side of (bit 2d above disk d's plane, 2d + 1 below;
-  // |offset| >= kClearSide, so that no product of two such offsets rounds to 0): a join between
-  // two Gaussians on the same side of every disk crosses none (up to 32 disks).
+  // The cut disks each Gaussian lies clearly on one side of (bit 2d above disk d's plane, 2d + 1
+  // below; |offset| >= kClearSide, so that no product of two such offsets rounds to 0): a join
+  // between two Gaussians on the same side of every disk crosses none (up to 32 disks).
   const std::size_t disks = cuts.size();
-  std::vector<float> offset(disks * m);
   std::vector<std::uint64_t> side(m, 0);
   std::uint64_t every_disk = 0;
   for (std::size_t d = 0; d < disks && disks <= 32; ++d) every_disk |= std::uint64_t{1} << (2 * d);
@@ -198,7 +196,6 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
         for (std::size_t d = 0; d < disks; ++d)
           for (std::size_t q = begin; q < end; ++q) {
             const float v = plane_offset(cuts[d], &sorted_pos[3 * q]);
-            offset[d * m + q] = v;
             if (d < 32 && std::fabs(v) >= kClearSide)
               side[q] |= std::uint64_t{1} << (2 * d + (v < 0.0f ? 1 : 0));
           }
@@ -324,8 +321,8 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
               bool cut = false;
               if (disks > 32 || ((same | (same >> 1)) & every_disk) != every_disk)
                 for (std::size_t d = 0; d < disks; ++d)
-                  cut =
-                      cut || crosses(cuts[d], offset[d * m + s_i], offset[d * m + cand.slot], p, q);
+                  cut = cut ||
+                        crosses(cuts[d], plane_offset(cuts[d], p), plane_offset(cuts[d], q), p, q);
               if (cut) continue;
               join[static_cast<std::size_t>(i) * static_cast<std::size_t>(k_max) +
                    static_cast<std::size_t>(kept++)] = j;
