@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "splatrig/core/parallel_for.h"
+#include "splatrig/core/radix_sort.h"
 #include "workers.h"
 
 namespace splatrig::render::cpu {
@@ -14,46 +15,6 @@ namespace splatrig::render::cpu {
 namespace {
 
 constexpr std::size_t kMinSplatsPerChunk = 8192;
-constexpr int kDigitBits = 11;
-constexpr std::size_t kBuckets = std::size_t{1} << kDigitBits;
-
-// Stable sort of (keys, order) by keys, only over the digits below the highest differing bit.
-void radix_sort(std::vector<std::uint32_t>* keys, std::vector<std::uint32_t>* order,
-                std::vector<std::uint32_t>* keys_tmp, std::vector<std::uint32_t>* order_tmp) {
-  const std::size_t n = keys->size();
-  if (n < 2) return;
-  const auto [lo, hi] = std::minmax_element(keys->begin(), keys->end());
-  const int passes = (std::bit_width(*lo ^ *hi) + kDigitBits - 1) / kDigitBits;
-  if (passes == 0) return;
-  keys_tmp->resize(n);
-  order_tmp->resize(n);
-  std::vector<std::uint32_t>* src_k = keys;
-  std::vector<std::uint32_t>* src_v = order;
-  std::vector<std::uint32_t>* dst_k = keys_tmp;
-  std::vector<std::uint32_t>* dst_v = order_tmp;
-  for (int pass = 0; pass < passes; ++pass) {
-    const int shift = pass * kDigitBits;
-    std::array<std::size_t, kBuckets> offset{};
-    for (std::uint32_t k : *src_k) ++offset[(k >> shift) & (kBuckets - 1)];
-    std::size_t sum = 0;
-    for (std::size_t& o : offset) sum += std::exchange(o, sum);
-    const std::uint32_t* sk = src_k->data();
-    const std::uint32_t* sv = src_v->data();
-    std::uint32_t* dk = dst_k->data();
-    std::uint32_t* dv = dst_v->data();
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t pos = offset[(sk[i] >> shift) & (kBuckets - 1)]++;
-      dk[pos] = sk[i];
-      dv[pos] = sv[i];
-    }
-    std::swap(src_k, dst_k);
-    std::swap(src_v, dst_v);
-  }
-  if (src_k != keys) {
-    keys->swap(*keys_tmp);
-    order->swap(*order_tmp);
-  }
-}
 
 template <class Fn>
 void for_each_tile(const TileRect& r, int tiles_x, const Fn& fn) {
@@ -75,7 +36,7 @@ bool bin_and_sort(std::span<const TileRect> rects, std::span<const Splat2D> spla
       bins->keys.push_back(std::bit_cast<std::uint32_t>(splats[i].depth_cam));
       bins->order.push_back(static_cast<std::uint32_t>(i));
     }
-  radix_sort(&bins->keys, &bins->order, &bins->keys_tmp, &bins->order_tmp);
+  splatrig::detail::radix_sort(bins->keys, bins->order, bins->keys_tmp, bins->order_tmp);
 
   const std::size_t visible = bins->order.size();
   bins->sorted_splats.resize(visible);

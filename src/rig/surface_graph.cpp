@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "splatrig/core/parallel_for.h"
+#include "splatrig/core/radix_sort.h"
 #include "splatrig/core/sh.h"
 
 namespace splatrig::rig::detail {
@@ -124,9 +125,8 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
       boxed = boxed && c_lo[a] >= -kKeyHalfRange && c_hi[a] < kKeyHalfRange;
     const auto e1 = boxed ? static_cast<std::uint64_t>(c_hi[1] - c_lo[1] + 1) : 0,
                e2 = boxed ? static_cast<std::uint64_t>(c_hi[2] - c_lo[2] + 1) : 0;
-    std::vector<std::uint64_t> rank(m), rank_tmp(m);
-    std::vector<std::uint32_t> perm(m), perm_tmp(m);
-    std::uint64_t top = 0;
+    std::vector<std::uint64_t> rank(m), rank_tmp;
+    std::vector<std::uint32_t> perm(m), perm_tmp;
     for (std::size_t q = 0; q < m; ++q) {
       const auto& c = cell_xyz[q];
       rank[q] = boxed ? (static_cast<std::uint64_t>(c[0] - c_lo[0]) * e1 +
@@ -134,31 +134,16 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
                                 e2 +
                             static_cast<std::uint64_t>(c[2] - c_lo[2])
                       : cell_key(c[0], c[1], c[2]);
-      top = std::max(top, rank[q]);
       perm[q] = static_cast<std::uint32_t>(q);
     }
-    constexpr int kDigitBits = 11;
-    constexpr std::size_t kDigits = std::size_t{1} << kDigitBits;
-    std::vector<std::uint32_t> bucket(kDigits);
-    for (int shift = 0; shift < 64 && top >> shift != 0; shift += kDigitBits) {
-      std::fill(bucket.begin(), bucket.end(), 0u);
-      for (std::size_t q = 0; q < m; ++q) ++bucket[(rank[q] >> shift) & (kDigits - 1)];
-      std::uint32_t sum = 0;
-      for (std::uint32_t& v : bucket) sum += std::exchange(v, sum);
-      for (std::size_t q = 0; q < m; ++q) {
-        const std::uint32_t at = bucket[(rank[q] >> shift) & (kDigits - 1)]++;
-        rank_tmp[at] = rank[q];
-        perm_tmp[at] = perm[q];
-      }
-      rank.swap(rank_tmp);
-      perm.swap(perm_tmp);
-    }
+    splatrig::detail::radix_sort(rank, perm, rank_tmp, perm_tmp);
+    std::vector<std::uint32_t> sorted_order(m);
     std::vector<std::array<std::int32_t, 3>> sorted_cells(m);
     for (std::size_t q = 0; q < m; ++q) {
-      perm_tmp[q] = order[perm[q]];
+      sorted_order[q] = order[perm[q]];
       sorted_cells[q] = cell_xyz[perm[q]];
     }
-    order.swap(perm_tmp);
+    order.swap(sorted_order);
     cell_xyz.swap(sorted_cells);
   }
   std::vector<float> sorted_pos(3 * m), sorted_normal(3 * m), sorted_dc(colours ? 3 * m : 0);
