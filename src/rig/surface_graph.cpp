@@ -45,8 +45,9 @@ float plane_offset(const CutDisk& d, const float* p) {
   return s;
 }
 
-// Whether the segment p q, whose ends lie sp and sq from d's plane, passes through the disk.
-bool crosses(const CutDisk& d, float sp, float sq, const float* p, const float* q) {
+// Whether the segment p q passes through the disk.
+bool crosses(const CutDisk& d, const float* p, const float* q) {
+  const float sp = plane_offset(d, p), sq = plane_offset(d, q);
   if (sp * sq > 0.0f || sp == sq) return false;
   const float t = sp / (sp - sq);
   float r2 = 0;
@@ -305,9 +306,7 @@ SurfaceGraph surface_graph(std::span<const float> pos, std::span<const float> no
               const std::uint64_t same = side[s_i] & side[cand.slot];
               bool cut = false;
               if (disks > 32 || ((same | (same >> 1)) & every_disk) != every_disk)
-                for (std::size_t d = 0; d < disks; ++d)
-                  cut = cut ||
-                        crosses(cuts[d], plane_offset(cuts[d], p), plane_offset(cuts[d], q), p, q);
+                for (const CutDisk& d : cuts) cut = cut || crosses(d, p, q);
               if (cut) continue;
               join[static_cast<std::size_t>(i) * static_cast<std::size_t>(k_max) +
                    static_cast<std::size_t>(kept++)] = j;
