@@ -88,14 +88,21 @@ inline LocalCoords local_coords(const BoneFrame& f, const float* p, const float*
   return c;
 }
 
-// Squared distance to the bone segment, the binding's formula (binding.h).
-inline float segment_distance_squared(const BoneFrame& f, const float* p) {
-  const float px = p[0] - f.a[0], py = p[1] - f.a[1], pz = p[2] - f.a[2];
-  const float dx = f.u[0] * f.length, dy = f.u[1] * f.length, dz = f.u[2] * f.length;
-  float t = (px * dx + py * dy + pz * dz) * f.inv_dd;
-  t = std::clamp(t, 0.0f, 1.0f);
+// Squared distance from (x, y, z) to the segment from a to a + d (inv_dd = 1 / |d|^2, 0 for a
+// zero-length one), the binding's formula (binding.h); written once for one bone and for all.
+inline float segment_distance2(float x, float y, float z, float ax, float ay, float az, float dx,
+                               float dy, float dz, float inv_dd) {
+  const float px = x - ax, py = y - ay, pz = z - az;
+  float t = (px * dx + py * dy + pz * dz) * inv_dd;
+  t = std::min(std::max(t, 0.0f), 1.0f);  // std::clamp(t, 0, 1), NaN as NaN
   const float ex = px - t * dx, ey = py - t * dy, ez = pz - t * dz;
   return ex * ex + ey * ey + ez * ez;
+}
+
+// Squared distance to the bone segment.
+inline float segment_distance_squared(const BoneFrame& f, const float* p) {
+  return segment_distance2(p[0], p[1], p[2], f.a[0], f.a[1], f.a[2], f.u[0] * f.length,
+                           f.u[1] * f.length, f.u[2] * f.length, f.inv_dd);
 }
 
 // segment_distance_squared to every bone of `lanes` at once: d2_m2[k], k < lanes.ax.size().
@@ -106,13 +113,8 @@ inline void segment_distances_squared(const BoneSegmentLanes& lanes, const float
   const float *ax = lanes.ax.data(), *ay = lanes.ay.data(), *az = lanes.az.data();
   const float *dx = lanes.dx.data(), *dy = lanes.dy.data(), *dz = lanes.dz.data();
   const float* inv_dd = lanes.inv_dd.data();
-  for (std::size_t k = 0; k < n; ++k) {
-    const float px = x - ax[k], py = y - ay[k], pz = z - az[k];
-    float t = (px * dx[k] + py * dy[k] + pz * dz[k]) * inv_dd[k];
-    t = std::min(std::max(t, 0.0f), 1.0f);  // std::clamp(t, 0, 1), NaN as NaN
-    const float ex = px - t * dx[k], ey = py - t * dy[k], ez = pz - t * dz[k];
-    d2_m2[k] = ex * ex + ey * ey + ez * ez;
-  }
+  for (std::size_t k = 0; k < n; ++k)
+    d2_m2[k] = segment_distance2(x, y, z, ax[k], ay[k], az[k], dx[k], dy[k], dz[k], inv_dd[k]);
 }
 
 // A Gaussian whose outward normal (normal_orientation.h) points at a bone this much or more
