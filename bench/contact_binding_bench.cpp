@@ -22,8 +22,7 @@ void BM_ContactBinding(benchmark::State& state) {
   const bench::SyntheticPerson& in = bench::synthetic_person_1m();
   ContactBindOptions o;
   o.thread_count = static_cast<int>(state.range(0));
-  ContactBinding last;
-  std::size_t changed = 0;
+  ContactBinding last;  // the last iteration's, for the counters
   double weights_ms = 0;
   for (auto _ : state) {
     Result<ContactBinding> b = bind_contact_aware(in.human.cloud, in.skeleton, kDefaultBoneSet, o);
@@ -43,7 +42,6 @@ void BM_ContactBinding(benchmark::State& state) {
       weights_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     }
-    changed = b->changed;
     benchmark::DoNotOptimize(b->binding.bone.data());
     last = std::move(*b);
   }
@@ -56,7 +54,7 @@ void BM_ContactBinding(benchmark::State& state) {
   state.counters["decide_ms"] = last.decide_ms;
   state.counters["patch_ms"] = last.patch_ms;
   if (state.range(1) == 1) state.counters["weights_ms"] = weights_ms;
-  state.counters["changed"] = static_cast<double>(changed);
+  state.counters["changed"] = static_cast<double>(last.changed);
 }
 BENCHMARK(BM_ContactBinding)
     ->Args({0, 0})
