@@ -1,9 +1,9 @@
 // Smooth skinning of 1M SH3 Gaussians, 4 bones each (weights 0.4 / 0.3 / 0.2 / 0.1 over random
 // tree bones, random rigid bone transforms), LBS and DQS. Targets: DQS within 4x (issue 8) and
-// LBS within 3x (issue 14) the time of a memcpy of the cloud, which is BM_Memcpy in transform_bench.cpp (the same 1M SH3
-// synthetic cloud): --benchmark_filter='Skinning|Memcpy' prints both. Bytes/s are over
-// cloud.byte_size(), items/s in Gaussians, as there. BM_ShRotateQuat times the blended SH
-// rotation alone (the largest share of DQS).
+// LBS within 3x (issue 14) the time of a memcpy of the cloud, which is BM_Memcpy in
+// transform_bench.cpp (the same 1M SH3 synthetic cloud): --benchmark_filter='Skinning|Memcpy'
+// prints both. Bytes/s are over cloud.byte_size(), items/s in Gaussians, as there. BM_ShRotateQuat
+// times the blended SH rotation alone (the largest share of DQS).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
@@ -109,7 +109,7 @@ BENCHMARK(BM_Skinning)
     ->UseRealTime();
 
 // The per-Gaussian SH kernel of blended skinning alone: 1M SH3 sh_rest blocks, each rotated by
-// its own random quaternion (make_sh_quat_rotations + rotate_sh_rest, in blocks of 32 as the
+// its own random quaternion (make_sh_quat_rotations + rotate_sh_rest_each, in blocks of 128 as the
 // skinning does). Bytes/s over sh_rest only.
 void BM_ShRotateQuat(benchmark::State& state) {
   const GaussianCloud& src = source_cloud();
@@ -123,14 +123,16 @@ void BM_ShRotateQuat(benchmark::State& state) {
   }
   FloatArray sh = src.sh_rest;
   const std::size_t stride = static_cast<std::size_t>(src.rest_count()) * 3;
-  constexpr std::size_t kBlock = 32;
+  constexpr std::size_t kBlock = 128;
   std::array<ShQuatRotation, kBlock> rot;
+  std::array<float*, kBlock> block;
   for (auto _ : state) {
     for (std::size_t g = 0; g < src.size(); g += kBlock) {
       const std::size_t count = std::min(kBlock, src.size() - g);
       make_sh_quat_rotations(std::span(quat).subspan(g, count), std::span(rot).first(count));
-      for (std::size_t j = 0; j < count; ++j)
-        rotate_sh_rest(rot[j], src.sh_degree, sh.data() + (g + j) * stride);
+      for (std::size_t j = 0; j < count; ++j) block[j] = sh.data() + (g + j) * stride;
+      rotate_sh_rest_each(std::span(rot).first(count), src.sh_degree,
+                          std::span(block).first(count));
     }
     benchmark::DoNotOptimize(sh.data());
     benchmark::ClobberMemory();

@@ -22,6 +22,7 @@
 
 #include "splatrig/core/gaussian_cloud.h"
 #include "splatrig/core/sh.h"
+#include "splatrig/core/simd_dispatch.h"
 
 namespace splatrig {
 namespace {
@@ -184,20 +185,55 @@ void angle_multiples(float c, float s, std::array<float, 3>& cm, std::array<floa
   sm[2] = sm[1] * c + cm[1] * s;
 }
 
+// The quaternion path works on G Gaussians at once, W = 4 G float lanes per coefficient (a GCC /
+// Clang vector): lanes 4 g .. 4 g + 3 hold Gaussian g's (r, g, b) and a 4th lane that is
+// computed and thrown away, as in the batch path. G = 1 is the one-Gaussian form; G = 2 fills
+// AVX2's 8 lanes (two SSE operations each in the baseline build). Each lane's arithmetic is the
+// same whatever G, so the bytes are too. Vectors are only passed by reference (no ABI concerns).
+template <int W>
+struct VecOf;
+template <>
+struct VecOf<4> {
+  typedef float type __attribute__((vector_size(16)));
+};
+template <>
+struct VecOf<8> {
+  typedef float type __attribute__((vector_size(32)));
+};
+template <int W>
+using VecW = typename VecOf<W>::type;
+
+// A rotation's cos and sin of m * angle per lane: [m - 1].
+template <int W>
+struct ZyzLanes {
+  VecW<W> cos_alpha[3], sin_alpha[3], cos_beta[3], sin_beta[3], cos_gamma[3], sin_gamma[3];
+};
+
+template <int W>
+[[gnu::always_inline]] inline void spread(const std::array<float, 3>& v, int g, VecW<W>* out) {
+  for (int m = 0; m < 3; ++m)
+    for (int l = 0; l < 4; ++l) out[m][4 * g + l] = v[static_cast<std::size_t>(m)];
+}
+
+template <int W>
+[[gnu::always_inline]] inline void spread(const ShQuatRotation& r, int g, ZyzLanes<W>& z) {
+  spread<W>(r.cos_alpha, g, z.cos_alpha);
+  spread<W>(r.sin_alpha, g, z.sin_alpha);
+  spread<W>(r.cos_beta, g, z.cos_beta);
+  spread<W>(r.sin_beta, g, z.sin_beta);
+  spread<W>(r.cos_gamma, g, z.cos_gamma);
+  spread<W>(r.sin_gamma, g, z.sin_gamma);
+}
+
 // Z_l: the basis function of order -m (a sin(m phi) one, index l - m) and of order m (cos, index
 // l + m) in the 3DGS basis share their magnitude and sign, so rotating about z by theta maps
 // coefficients (s, c) to (cos s + sin c, cos c - sin s).
-template <int L>
-inline void rotate_z(const std::array<float, 3>& cm, const std::array<float, 3>& sm, Lanes* x) {
+template <int L, int W>
+[[gnu::always_inline]] inline void rotate_z(const VecW<W>* cm, const VecW<W>* sm, VecW<W>* x) {
   for (int m = 1; m <= L; ++m) {
-    const float c = cm[m - 1], s = sm[m - 1];
-    Lanes& xs = x[L - m];
-    Lanes& xc = x[L + m];
-    for (int l = 0; l < 4; ++l) {
-      const float vs = xs[l], vc = xc[l];
-      xs[l] = c * vs + s * vc;
-      xc[l] = c * vc - s * vs;
-    }
+    const VecW<W> vs = x[L - m], vc = x[L + m];
+    x[L - m] = cm[m - 1] * vs + sm[m - 1] * vc;
+    x[L + m] = cm[m - 1] * vc - sm[m - 1] * vs;
   }
 }
 
@@ -212,82 +248,130 @@ constexpr float kSqrt15Over4 = 0.96824583655185422f;
 constexpr float kQuarter = 0.25f;
 
 // x <- J_1 x (transpose = false) or J_1^T x.
-template <bool kTranspose>
-inline void apply_j1(Lanes* x) {
-  Lanes t[3];
-  for (int l = 0; l < 4; ++l) {
-    t[0][l] = kTranspose ? x[1][l] : -x[1][l];
-    t[1][l] = kTranspose ? -x[0][l] : x[0][l];
-    t[2][l] = x[2][l];
-  }
-  std::memcpy(x, t, sizeof(t));
+template <bool kTranspose, int W>
+[[gnu::always_inline]] inline void apply_j1(VecW<W>* x) {
+  const VecW<W> c0 = x[0], c1 = x[1];
+  x[0] = kTranspose ? c1 : -c1;
+  x[1] = kTranspose ? -c0 : c0;
 }
 
-template <bool kTranspose>
-inline void apply_j2(Lanes* x) {
-  Lanes t[5];
-  for (int l = 0; l < 4; ++l) {
-    const float c0 = x[0][l], c1 = x[1][l], c2 = x[2][l], c3 = x[3][l], c4 = x[4][l];
-    t[0][l] = kTranspose ? c3 : -c3;
-    t[1][l] = -c1;
-    t[2][l] = -kHalf * c2 - kSqrt3Over2 * c4;
-    t[3][l] = kTranspose ? -c0 : c0;
-    t[4][l] = -kSqrt3Over2 * c2 + kHalf * c4;
-  }
-  std::memcpy(x, t, sizeof(t));
+template <bool kTranspose, int W>
+[[gnu::always_inline]] inline void apply_j2(VecW<W>* x) {
+  const VecW<W> c0 = x[0], c1 = x[1], c2 = x[2], c3 = x[3], c4 = x[4];
+  x[0] = kTranspose ? c3 : -c3;
+  x[1] = -c1;
+  x[2] = -kHalf * c2 - kSqrt3Over2 * c4;
+  x[3] = kTranspose ? -c0 : c0;
+  x[4] = -kSqrt3Over2 * c2 + kHalf * c4;
 }
 
-template <bool kTranspose>
-inline void apply_j3(Lanes* x) {
+template <bool kTranspose, int W>
+[[gnu::always_inline]] inline void apply_j3(VecW<W>* x) {
   constexpr float a = kSqrt10Over4, b = kSqrt6Over4, p = kSqrt15Over4, q = kQuarter;
-  Lanes t[7];
-  for (int l = 0; l < 4; ++l) {
-    const float c0 = x[0][l], c1 = x[1][l], c2 = x[2][l], c3 = x[3][l], c4 = x[4][l],
-                c5 = x[5][l], c6 = x[6][l];
-    if constexpr (!kTranspose) {
-      t[0][l] = a * c3 - b * c5;
-      t[2][l] = b * c3 + a * c5;
-      t[3][l] = -a * c0 - b * c2;
-      t[5][l] = b * c0 - a * c2;
-    } else {
-      t[0][l] = -a * c3 + b * c5;
-      t[2][l] = -b * c3 - a * c5;
-      t[3][l] = a * c0 + b * c2;
-      t[5][l] = -b * c0 + a * c2;
-    }
-    t[1][l] = -c1;
-    t[4][l] = -q * c4 - p * c6;
-    t[6][l] = -p * c4 + q * c6;
+  const VecW<W> c0 = x[0], c1 = x[1], c2 = x[2], c3 = x[3], c4 = x[4], c5 = x[5], c6 = x[6];
+  if constexpr (!kTranspose) {
+    x[0] = a * c3 - b * c5;
+    x[2] = b * c3 + a * c5;
+    x[3] = -a * c0 - b * c2;
+    x[5] = b * c0 - a * c2;
+  } else {
+    x[0] = -a * c3 + b * c5;
+    x[2] = -b * c3 - a * c5;
+    x[3] = a * c0 + b * c2;
+    x[5] = -b * c0 + a * c2;
   }
-  std::memcpy(x, t, sizeof(t));
+  x[1] = -c1;
+  x[4] = -q * c4 - p * c6;
+  x[6] = -p * c4 + q * c6;
 }
 
-template <int L, class ApplyJ, class ApplyJt>
-inline void rotate_band_zyz(const ShQuatRotation& r, ApplyJ apply_j, ApplyJt apply_jt, Lanes* x) {
-  if (r.kind == ShQuatRotation::Kind::kAboutZ) {
-    rotate_z<L>(r.cos_alpha, r.sin_alpha, x);
+// Band L by all five steps (kGeneral), or by Z(alpha) alone (about_z: kAboutZ).
+template <int L, int W>
+[[gnu::always_inline]] inline void rotate_band_zyz(const ZyzLanes<W>& r, bool about_z, VecW<W>* x) {
+  if (about_z) {
+    rotate_z<L, W>(r.cos_alpha, r.sin_alpha, x);
     return;
   }
-  rotate_z<L>(r.cos_gamma, r.sin_gamma, x);
-  apply_jt(x);
-  rotate_z<L>(r.cos_beta, r.sin_beta, x);
-  apply_j(x);
-  rotate_z<L>(r.cos_alpha, r.sin_alpha, x);
+  rotate_z<L, W>(r.cos_gamma, r.sin_gamma, x);
+  if constexpr (L == 1) apply_j1<true, W>(x);
+  if constexpr (L == 2) apply_j2<true, W>(x);
+  if constexpr (L == 3) apply_j3<true, W>(x);
+  rotate_z<L, W>(r.cos_beta, r.sin_beta, x);
+  if constexpr (L == 1) apply_j1<false, W>(x);
+  if constexpr (L == 2) apply_j2<false, W>(x);
+  if constexpr (L == 3) apply_j3<false, W>(x);
+  rotate_z<L, W>(r.cos_alpha, r.sin_alpha, x);
 }
 
-template <int kDegree>
-void rotate_quat(const ShQuatRotation& r, float* sh_rest) {
+// Gaussians sh_rest[0, G) (distinct blocks), each by its lanes of r: all loads before any
+// store, so each works in place, and nothing outside a Gaussian's own floats is written.
+template <int kDegree, int W>
+[[gnu::always_inline]] inline void rotate_quat(const ZyzLanes<W>& r, bool about_z,
+                                               float* const* sh_rest) {
   constexpr int n = sh_rest_count(kDegree);
-  Lanes x[n];
-  for (int j = 0; j < n - 1; ++j) std::memcpy(x[j], sh_rest + 3 * j, sizeof(Lanes));
-  std::memcpy(x[n - 1], sh_rest + 3 * (n - 1), 3 * sizeof(float));
-  x[n - 1][3] = 0.0f;
-  rotate_band_zyz<1>(r, apply_j1<false>, apply_j1<true>, x);
-  if constexpr (kDegree >= 2) rotate_band_zyz<2>(r, apply_j2<false>, apply_j2<true>, x + 3);
-  if constexpr (kDegree >= 3) rotate_band_zyz<3>(r, apply_j3<false>, apply_j3<true>, x + 8);
+  constexpr int kGaussians = W / 4;
+  VecW<W> x[n];
+  for (int g = 0; g < kGaussians; ++g) {
+    const float* c = sh_rest[g];
+    for (int j = 0; j < n - 1; ++j)
+      std::memcpy(reinterpret_cast<float*>(&x[j]) + 4 * g, c + 3 * j, 4 * sizeof(float));
+    std::memcpy(reinterpret_cast<float*>(&x[n - 1]) + 4 * g, c + 3 * (n - 1), 3 * sizeof(float));
+    x[n - 1][4 * g + 3] = 0.0f;
+  }
+  rotate_band_zyz<1, W>(r, about_z, x);
+  if constexpr (kDegree >= 2) rotate_band_zyz<2, W>(r, about_z, x + 3);
+  if constexpr (kDegree >= 3) rotate_band_zyz<3, W>(r, about_z, x + 8);
   // Ascending overlapping stores: coefficient j's 4th lane is overwritten by coefficient j + 1.
-  for (int j = 0; j < n - 1; ++j) std::memcpy(sh_rest + 3 * j, x[j], sizeof(Lanes));
-  std::memcpy(sh_rest + 3 * (n - 1), x[n - 1], 3 * sizeof(float));
+  for (int g = 0; g < kGaussians; ++g) {
+    float* c = sh_rest[g];
+    for (int j = 0; j < n - 1; ++j)
+      std::memcpy(c + 3 * j, reinterpret_cast<const float*>(&x[j]) + 4 * g, 4 * sizeof(float));
+    std::memcpy(c + 3 * (n - 1), reinterpret_cast<const float*>(&x[n - 1]) + 4 * g,
+                3 * sizeof(float));
+  }
+}
+
+template <int W>
+[[gnu::always_inline]] inline void rotate_quat_degree(const ZyzLanes<W>& r, bool about_z,
+                                                      int degree, float* const* sh_rest) {
+  switch (degree) {
+    case 1:
+      rotate_quat<1, W>(r, about_z, sh_rest);
+      break;
+    case 2:
+      rotate_quat<2, W>(r, about_z, sh_rest);
+      break;
+    default:
+      rotate_quat<3, W>(r, about_z, sh_rest);
+      break;
+  }
+}
+
+// One Gaussian (any kind but kIdentity).
+void rotate_quat_one(const ShQuatRotation& rot, int degree, float* sh_rest) {
+  ZyzLanes<4> r;
+  spread<4>(rot, 0, r);
+  rotate_quat_degree<4>(r, rot.kind == ShQuatRotation::Kind::kAboutZ, degree, &sh_rest);
+}
+
+// Two Gaussians, both kGeneral, in 8 lanes.
+[[gnu::always_inline]] inline void rotate_quat_two_impl(const ShQuatRotation& a,
+                                                        const ShQuatRotation& b, int degree,
+                                                        float* const* sh_rest) {
+  ZyzLanes<8> r;
+  spread<8>(a, 0, r);
+  spread<8>(b, 1, r);
+  rotate_quat_degree<8>(r, false, degree, sh_rest);
+}
+
+SPLATRIG_AVX2 void rotate_quat_two_avx2(const ShQuatRotation& a, const ShQuatRotation& b,
+                                        int degree, float* const* sh_rest) {
+  rotate_quat_two_impl(a, b, degree, sh_rest);
+}
+
+void rotate_quat_two(const ShQuatRotation& a, const ShQuatRotation& b, int degree,
+                     float* const* sh_rest) {
+  rotate_quat_two_impl(a, b, degree, sh_rest);
 }
 
 }  // namespace
@@ -435,9 +519,8 @@ void build_quat_rotations4(const std::array<float, 4>* quat_wxyz, std::size_t n,
       continue;
     }
     r.kind = ShQuatRotation::Kind::kGeneral;
-    std::array<float, 3>* dst[3][2] = {{&r.cos_alpha, &r.sin_alpha},
-                                       {&r.cos_beta, &r.sin_beta},
-                                       {&r.cos_gamma, &r.sin_gamma}};
+    std::array<float, 3>* dst[3][2] = {
+        {&r.cos_alpha, &r.sin_alpha}, {&r.cos_beta, &r.sin_beta}, {&r.cos_gamma, &r.sin_gamma}};
     for (int a = 0; a < 3; ++a)
       for (int cs = 0; cs < 2; ++cs)
         for (int m = 0; m < 3; ++m) (*dst[a][cs])[static_cast<std::size_t>(m)] = lanes[a][cs][m][j];
@@ -472,16 +555,29 @@ void make_sh_quat_rotations(std::span<const std::array<float, 4>> quat_wxyz,
 void rotate_sh_rest(const ShQuatRotation& rot, int degree, float* sh_rest) {
   assert(degree >= 0 && degree <= kMaxShDegree);
   if (degree < 1 || rot.kind == ShQuatRotation::Kind::kIdentity) return;
-  switch (degree) {
-    case 1:
-      rotate_quat<1>(rot, sh_rest);
-      break;
-    case 2:
-      rotate_quat<2>(rot, sh_rest);
-      break;
-    default:
-      rotate_quat<3>(rot, sh_rest);
-      break;
+  rotate_quat_one(rot, degree, sh_rest);
+}
+
+void rotate_sh_rest_each(std::span<const ShQuatRotation> rot, int degree,
+                         std::span<float* const> sh_rest) {
+  assert(degree >= 0 && degree <= kMaxShDegree);
+  assert(rot.size() == sh_rest.size());
+  if (degree < 1) return;
+  const std::size_t n = std::min(rot.size(), sh_rest.size());
+  const bool avx2 = detail::simd_avx2();
+  constexpr auto kGeneral = ShQuatRotation::Kind::kGeneral;
+  std::size_t j = 0;
+  while (j < n) {
+    if (j + 1 < n && rot[j].kind == kGeneral && rot[j + 1].kind == kGeneral) {
+      if (avx2)
+        rotate_quat_two_avx2(rot[j], rot[j + 1], degree, sh_rest.data() + j);
+      else
+        rotate_quat_two(rot[j], rot[j + 1], degree, sh_rest.data() + j);
+      j += 2;
+      continue;
+    }
+    rotate_sh_rest(rot[j], degree, sh_rest[j]);
+    ++j;
   }
 }
 

@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "splatrig/core/simd_dispatch.h"
 #include "splatrig/core/transform.h"
 
 namespace splatrig::rig::detail {
@@ -40,7 +41,8 @@ struct NewtonStep {
 };
 
 template <class T>
-inline NewtonStep<T> newton_arith(const std::array<T, 9>& a, const std::array<T, 4>& q, T min_det) {
+[[gnu::always_inline]] inline NewtonStep<T> newton_arith(const std::array<T, 9>& a,
+                                                         const std::array<T, 4>& q, T min_det) {
   const T w = q[0], x = q[1], y = q[2], z = q[3];
   const T r0 = 1 - 2 * (y * y + z * z), r1 = 2 * (x * y - w * z), r2 = 2 * (x * z + w * y),
           r3 = 2 * (x * y + w * z), r4 = 1 - 2 * (x * x + z * z), r5 = 2 * (y * z - w * x),
@@ -120,7 +122,11 @@ std::array<double, 4> polar_quat(const std::array<double, 9>& a, std::array<doub
       polar_rotation(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(a.data())));
 }
 
-void polar_newton_steps(LbsBlock& block, int n, int steps) {
+namespace {
+
+// The two block kernels, compiled into a baseline and an AVX2 copy (simd_dispatch.h: the same
+// bytes either way).
+[[gnu::always_inline]] inline void newton_steps_impl(LbsBlock& block, int n, int steps) {
   std::array<float, kLbsBlock> step2{};
   std::array<float, kLbsBlock> det_h{};
   std::array<int, kLbsBlock> refused{};
@@ -142,7 +148,7 @@ void polar_newton_steps(LbsBlock& block, int n, int steps) {
         static_cast<int>(refused[j] == 0 && step2[j] < kSettledF && det_h[j] > kWellPosedF);
 }
 
-void lbs_pose_block(LbsBlock& block, int n) {
+[[gnu::always_inline]] inline void pose_block_impl(LbsBlock& block, int n) {
   for (int j = 0; j < n; ++j) {
     const float a0 = block.a[0][j], a1 = block.a[1][j], a2 = block.a[2][j], a3 = block.a[3][j],
                 a4 = block.a[4][j], a5 = block.a[5][j], a6 = block.a[6][j], a7 = block.a[7][j],
@@ -198,6 +204,30 @@ void lbs_pose_block(LbsBlock& block, int n) {
     block.quat[2][j] = qw * gy - qx * gz + qy * gw + qz * gx;
     block.quat[3][j] = qw * gz + qx * gy - qy * gx + qz * gw;
   }
+}
+
+SPLATRIG_AVX2 void newton_steps_avx2(LbsBlock& block, int n, int steps) {
+  newton_steps_impl(block, n, steps);
+}
+
+SPLATRIG_AVX2 void pose_block_avx2(LbsBlock& block, int n) {
+  pose_block_impl(block, n);
+}
+
+}  // namespace
+
+void polar_newton_steps(LbsBlock& block, int n, int steps) {
+  if (splatrig::detail::simd_avx2())
+    newton_steps_avx2(block, n, steps);
+  else
+    newton_steps_impl(block, n, steps);
+}
+
+void lbs_pose_block(LbsBlock& block, int n) {
+  if (splatrig::detail::simd_avx2())
+    pose_block_avx2(block, n);
+  else
+    pose_block_impl(block, n);
 }
 
 }  // namespace splatrig::rig::detail

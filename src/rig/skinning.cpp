@@ -262,8 +262,9 @@ void blended_block(const std::vector<BoneData>& bones, const SkinWeights& weight
   const auto count = static_cast<std::size_t>(n);
   make_sh_quat_rotations(std::span(quat).first(count), std::span(rot).first(count));
   const std::size_t stride = static_cast<std::size_t>(cloud.rest_count()) * 3;
-  for (int j = 0; j < n; ++j)
-    rotate_sh_rest(rot[j], cloud.sh_degree, cloud.sh_rest.data() + index[j] * stride);
+  std::array<float*, kBlock> sh;
+  for (int j = 0; j < n; ++j) sh[j] = cloud.sh_rest.data() + index[j] * stride;
+  rotate_sh_rest_each(std::span(rot).first(count), cloud.sh_degree, std::span(sh).first(count));
 }
 
 // Gaussians [begin, end) of one worker. Runs of consecutive one-bone Gaussians on the same bone

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <numbers>
 #include <random>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "splatrig/core/sh.h"
+#include "splatrig/core/simd_dispatch.h"
 
 namespace splatrig {
 namespace {
@@ -196,7 +198,8 @@ TEST(ShRotation, BatchMatchesThePlainPerGaussianPath) {
 double quat_path_error(const std::array<float, 4>& q, int degree, const std::vector<float>& rest) {
   std::vector<float> got = rest;
   rotate_sh_rest_quat(q, degree, got.data());
-  const Eigen::Matrix3d r = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  const Eigen::Matrix3d r =
+      Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
   double err = 0.0;
   int first = 0;
   for (int band = 1; band <= degree; ++band) {
@@ -232,20 +235,21 @@ std::vector<Eigen::Quaterniond> quat_test_rotations(std::mt19937& rng) {
   std::vector<Eigen::Quaterniond> out;
   std::normal_distribution<double> n(0.0, 1.0);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int i = 0; i < 2000; ++i) out.push_back(Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized());
+  for (int i = 0; i < 2000; ++i)
+    out.push_back(Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized());
   const Eigen::Vector3d axes[] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
                                   Eigen::Vector3d::UnitZ(), Eigen::Vector3d(1, 1, 0).normalized(),
                                   Eigen::Vector3d(1, -2, 3).normalized()};
   for (const double angle : {0.0, 1e-7, 1e-5, 1e-3, 0.1, std::numbers::pi - 1e-3,
                              std::numbers::pi - 1e-5, std::numbers::pi - 1e-7, std::numbers::pi}) {
-    for (const Eigen::Vector3d& axis : axes)
-      out.emplace_back(Eigen::AngleAxisd(angle, axis));
-    for (int i = 0; i < 50; ++i)
-      out.emplace_back(Eigen::AngleAxisd(angle, random_unit(rng)));
+    for (const Eigen::Vector3d& axis : axes) out.emplace_back(Eigen::AngleAxisd(angle, axis));
+    for (int i = 0; i < 50; ++i) out.emplace_back(Eigen::AngleAxisd(angle, random_unit(rng)));
     // Axis close to z (beta tiny but the angle large) and close to the xy plane (beta near pi).
     for (const double tilt : {1e-6, 1e-3}) {
-      out.emplace_back(Eigen::AngleAxisd(angle, Eigen::Vector3d(tilt * u(rng), tilt * u(rng), 1).normalized()));
-      out.emplace_back(Eigen::AngleAxisd(angle, Eigen::Vector3d(u(rng), u(rng), tilt * u(rng)).normalized()));
+      out.emplace_back(
+          Eigen::AngleAxisd(angle, Eigen::Vector3d(tilt * u(rng), tilt * u(rng), 1).normalized()));
+      out.emplace_back(
+          Eigen::AngleAxisd(angle, Eigen::Vector3d(u(rng), u(rng), tilt * u(rng)).normalized()));
     }
   }
   return out;
@@ -259,8 +263,8 @@ TEST(ShRotationQuat, MatchesTheReferenceMatricesOverManyRotations) {
     for (const Eigen::Quaterniond& q : rotations) {
       const std::array<float, 4> qf = to_quat(q);
       const double err = quat_path_error(qf, degree, random_rest(degree, rng));
-      ASSERT_LT(err, 1e-5) << "degree " << degree << " q " << qf[0] << " " << qf[1] << " "
-                           << qf[2] << " " << qf[3];
+      ASSERT_LT(err, 1e-5) << "degree " << degree << " q " << qf[0] << " " << qf[1] << " " << qf[2]
+                           << " " << qf[3];
       worst = std::max(worst, err);
     }
     // Float rounding only: far inside the tolerance above.
@@ -317,9 +321,9 @@ TEST(ShRotationQuat, TouchesOnlyItsDegreesCoefficients) {
     }
   }
   // A zero quaternion and the identity (any w) are documented to leave the bytes alone.
-  for (const std::array<float, 4> q0 : {std::array<float, 4>{0.0f, 0.0f, 0.0f, 0.0f},
-                                        std::array<float, 4>{1.0f, 0.0f, 0.0f, 0.0f},
-                                        std::array<float, 4>{-2.5f, 0.0f, 0.0f, 0.0f}}) {
+  for (const std::array<float, 4> q0 :
+       {std::array<float, 4>{0.0f, 0.0f, 0.0f, 0.0f}, std::array<float, 4>{1.0f, 0.0f, 0.0f, 0.0f},
+        std::array<float, 4>{-2.5f, 0.0f, 0.0f, 0.0f}}) {
     EXPECT_EQ(make_sh_quat_rotation(q0).kind, ShQuatRotation::Kind::kIdentity);
     std::vector<float> rest = random_rest(3, rng);
     rest[4] = -0.0f;
@@ -350,7 +354,8 @@ TEST(ShRotationQuat, BatchFactorsDoNotDependOnThePositionInTheBatch) {
   quats.push_back({1, 0, 0, 0});
   quats.push_back({0, 0, 0, 0});
   quats.push_back(to_quat(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()))));
-  quats.push_back(to_quat(Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()))));
+  quats.push_back(
+      to_quat(Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()))));
   std::shuffle(quats.begin() + 20, quats.end(), rng);
   for (std::size_t offset = 0; offset < 4; ++offset) {
     const std::span<const std::array<float, 4>> in = std::span(quats).subspan(offset);
@@ -361,10 +366,57 @@ TEST(ShRotationQuat, BatchFactorsDoNotDependOnThePositionInTheBatch) {
   }
 }
 
+// rotate_sh_rest_each runs two general rotations at a time in 8 lanes (AVX2 where the CPU has it):
+// every Gaussian must get rotate_sh_rest's bytes alone, next to any kind of neighbour, in both
+// copies of the kernel, and nothing between the blocks may be written.
+TEST(ShRotationQuat, EachGivesTheOneByOneBytesInBothCopies) {
+  std::mt19937 rng(17);
+  std::vector<std::array<float, 4>> quats;
+  for (int i = 0; i < 25; ++i) quats.push_back(to_quat(Eigen::Quaterniond(random_rotation(rng))));
+  quats.push_back({1, 0, 0, 0});
+  quats.push_back({0, 0, 0, 0});
+  quats.push_back(to_quat(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()))));
+  quats.push_back(
+      to_quat(Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()))));
+  std::shuffle(quats.begin() + 10, quats.end(), rng);  // odd count, special kinds in between
+  std::vector<ShQuatRotation> rot(quats.size());
+  make_sh_quat_rotations(quats, rot);
+  const bool cpu_avx2 = detail::simd_avx2();
+  for (int degree = 0; degree <= kMaxShDegree; ++degree) {
+    const std::size_t k = static_cast<std::size_t>(sh_rest_count(degree)) * 3;
+    const std::size_t gap = 5;  // guard floats after each block
+    std::vector<float> rest;
+    for (std::size_t i = 0; i < quats.size(); ++i) {
+      const std::vector<float> r = random_rest(degree, rng);
+      rest.insert(rest.end(), r.begin(), r.end());
+      rest.insert(rest.end(), gap, 7.0f);
+    }
+    std::vector<float> one_by_one = rest;
+    for (std::size_t i = 0; i < quats.size(); ++i)
+      rotate_sh_rest(rot[i], degree, one_by_one.data() + i * (k + gap));
+    for (const bool avx2 : {false, true}) {
+      detail::set_simd_avx2(avx2);
+      std::vector<float> each = rest;
+      std::vector<float*> blocks;
+      for (std::size_t i = 0; i < quats.size(); ++i) blocks.push_back(each.data() + i * (k + gap));
+      rotate_sh_rest_each(rot, degree, blocks);
+      EXPECT_EQ(0, std::memcmp(each.data(), one_by_one.data(), each.size() * sizeof(float)))
+          << "degree " << degree << (avx2 ? " avx2" : " baseline");
+    }
+    detail::set_simd_avx2(cpu_avx2);
+    if (degree > 0) {
+      EXPECT_NE(one_by_one, rest);
+    }
+  }
+  if (!cpu_avx2) std::printf("[ note ] this CPU has no AVX2: only the baseline copy was checked\n");
+}
+
 TEST(ShRotationQuat, FactorKindsAtTheSingularities) {
   // beta = 0 (about z) takes the one-step path; beta = pi (half turns about axes in the xy
   // plane) and everything else the general one. Both agree with the reference (tested above).
-  const auto kind = [](const Eigen::Quaterniond& q) { return make_sh_quat_rotation(to_quat(q)).kind; };
+  const auto kind = [](const Eigen::Quaterniond& q) {
+    return make_sh_quat_rotation(to_quat(q)).kind;
+  };
   EXPECT_EQ(kind(Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()))),
             ShQuatRotation::Kind::kAboutZ);
   EXPECT_EQ(kind(Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitZ()))),
@@ -377,7 +429,8 @@ TEST(ShRotationQuat, FactorKindsAtTheSingularities) {
   const Eigen::Vector3d half_turn_axes[] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
                                             Eigen::Vector3d(1, -1, 0).normalized()};
   for (const Eigen::Vector3d& axis : half_turn_axes) {
-    const std::array<float, 4> q = to_quat(Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi, axis)));
+    const std::array<float, 4> q =
+        to_quat(Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi, axis)));
     EXPECT_LT(quat_path_error(q, 3, random_rest(3, rng)), 1e-5);
   }
 }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "splatrig/core/sh.h"
+#include "splatrig/core/simd_dispatch.h"
 #include "test_support.h"
 
 namespace splatrig::rig {
@@ -573,6 +574,27 @@ TEST(Skinning, ByteIdenticalForEveryThreadCount) {
     EXPECT_FALSE(same_cloud(one, rest)) << skinning_name(m);
     EXPECT_TRUE(same_cloud(one, two)) << skinning_name(m);
     EXPECT_TRUE(same_cloud(one, three)) << skinning_name(m);
+  }
+}
+
+// The LBS block kernels and the SH rotation have a baseline and an AVX2 copy (simd_dispatch.h):
+// the same bytes whichever runs.
+TEST(Skinning, ByteIdenticalInTheBaselineAndTheAvx2Copies) {
+  const bool cpu_avx2 = splatrig::detail::simd_avx2();
+  if (!cpu_avx2) GTEST_SKIP() << "this CPU has no AVX2 (or SPLATRIG_SIMD=baseline): one copy only";
+  TestRng rng{37};
+  const GaussianCloud rest = random_cloud(3001, 3, 19, 0.3f);
+  const std::vector<RigidTransform> xf = random_bones(rng);
+  SkinWeights w = random_weights(rest.size(), rng);
+  unbind_every(w, 29);
+  for (Skinning m : {Skinning::kLinear, Skinning::kDualQuaternion}) {
+    GaussianCloud base = rest, wide = rest;
+    splatrig::detail::set_simd_avx2(false);
+    ASSERT_TRUE(apply_skinning(base, w, xf, m, 2));
+    splatrig::detail::set_simd_avx2(true);
+    ASSERT_TRUE(apply_skinning(wide, w, xf, m, 2));
+    EXPECT_FALSE(same_cloud(base, rest)) << skinning_name(m);
+    EXPECT_TRUE(same_cloud(base, wide)) << skinning_name(m);
   }
 }
 

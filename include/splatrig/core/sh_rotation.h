@@ -96,6 +96,12 @@ void make_sh_quat_rotations(std::span<const std::array<float, 4>> quat_wxyz,
 // thread. Each coefficient's RGB is one 4-lane vector, as in rotate_sh_rest_batch.
 void rotate_sh_rest(const ShQuatRotation& rot, int degree, float* sh_rest);
 
+// rotate_sh_rest(rot[j], degree, sh_rest[j]) for every j, with the same bytes: two Gaussians per
+// 8-lane vector where the CPU has AVX2 (simd_dispatch.h). The blocks sh_rest[j] must not overlap.
+//   rot [n]; sh_rest [n] pointers to each Gaussian's [K, 3] block (same size; asserted in debug).
+void rotate_sh_rest_each(std::span<const ShQuatRotation> rot, int degree,
+                         std::span<float* const> sh_rest);
+
 // rotate_sh_rest(make_sh_quat_rotation(quat_wxyz), degree, sh_rest).
 void rotate_sh_rest_quat(const std::array<float, 4>& quat_wxyz, int degree, float* sh_rest);
 
