@@ -9,7 +9,11 @@
 #include "lbs_block.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include "splatrig/core/simd_dispatch.h"
 #include "splatrig/core/transform.h"
@@ -28,6 +32,57 @@ constexpr double kSettled = 1e-10;  // |w|^2
 constexpr float kMinDetF = 1e-6f;
 constexpr float kSettledF = 1e-10f;
 constexpr float kWellPosedF = 0.2f;
+
+// exp and log (lbs_block.h): Cody-Waite range reduction and the minimax polynomials of Cephes'
+// expf / logf (S. Moshier), evaluated in a fixed order.
+constexpr float kLn2Hi = 0.693359375f, kLn2Lo = -2.12194440e-4f;
+
+[[gnu::always_inline]] inline float exp_impl(float x) {
+  x = std::min(std::max(x, -87.0f), 88.0f);
+  // k = round(x / ln 2) by the 1.5 * 2^23 trick (|x / ln 2| < 2^22), r = x - k ln 2.
+  constexpr float kRound = 12582912.0f;
+  const float k = (x * 1.44269504f + kRound) - kRound;
+  float r = x - k * kLn2Hi;
+  r = r - k * kLn2Lo;
+  const float z = r * r;
+  float p = 1.9875691500e-4f;
+  p = p * r + 1.3981999507e-3f;
+  p = p * r + 8.3334519073e-3f;
+  p = p * r + 4.1665795894e-2f;
+  p = p * r + 1.6666665459e-1f;
+  p = p * r + 5.0000001201e-1f;
+  const float y = p * z + r + 1.0f;
+  // 2^k, k in [-126, 127]: the exponent bits.
+  const auto bits = static_cast<std::uint32_t>(static_cast<std::int32_t>(k) + 127) << 23;
+  return y * std::bit_cast<float>(bits);
+}
+
+[[gnu::always_inline]] inline float log_impl(float y) {
+  const auto bits = std::bit_cast<std::uint32_t>(y);
+  // y = m 2^e with m in [sqrt(1/2), sqrt(2)).
+  float e = static_cast<float>(static_cast<std::int32_t>(bits >> 23) - 127);
+  float m = std::bit_cast<float>((bits & 0x007fffffu) | 0x3f800000u);
+  const bool high = m > 1.41421356f;
+  m = high ? 0.5f * m : m;
+  e = high ? e + 1.0f : e;
+  const float f = m - 1.0f;
+  const float z = f * f;
+  float p = 7.0376836292e-2f;
+  p = p * f - 1.1514610310e-1f;
+  p = p * f + 1.1676998740e-1f;
+  p = p * f - 1.2420140846e-1f;
+  p = p * f + 1.4249322787e-1f;
+  p = p * f - 1.6668057665e-1f;
+  p = p * f + 2.0000714765e-1f;
+  p = p * f - 2.4999993993e-1f;
+  p = p * f + 3.3333331174e-1f;
+  float r = p * f * z;
+  r = r + e * kLn2Lo;
+  r = r - 0.5f * z;
+  r = f + r;
+  r = r + e * kLn2Hi;
+  return (y <= std::numeric_limits<float>::max()) ? r : y;  // +inf, NaN as they are
+}
 
 // One Newton step's arithmetic, written once for the double and the float path: from A
 // (row-major) and q (unit wxyz), H's determinant, whether H is positive definite (its leading
@@ -130,6 +185,12 @@ namespace {
   std::array<float, kLbsBlock> step2{};
   std::array<float, kLbsBlock> det_h{};
   std::array<int, kLbsBlock> refused{};
+  for (int j = 0; j < n; ++j) {
+    const float inv =
+        1.0f / std::sqrt(block.q[0][j] * block.q[0][j] + block.q[1][j] * block.q[1][j] +
+                         block.q[2][j] * block.q[2][j] + block.q[3][j] * block.q[3][j]);
+    for (std::size_t k = 0; k < 4; ++k) block.q[k][static_cast<std::size_t>(j)] *= inv;
+  }
   for (int step = 0; step < steps; ++step) {
     // Branch-free, one matrix per iteration: the compiler vectorises across matrices.
     for (int j = 0; j < n; ++j) {
@@ -148,7 +209,7 @@ namespace {
         static_cast<int>(refused[j] == 0 && step2[j] < kSettledF && det_h[j] > kWellPosedF);
 }
 
-[[gnu::always_inline]] inline void pose_block_impl(LbsBlock& block, int n) {
+[[gnu::always_inline]] inline void pose_block_impl(LbsBlock& block, int n, bool with_normal) {
   for (int j = 0; j < n; ++j) {
     const float a0 = block.a[0][j], a1 = block.a[1][j], a2 = block.a[2][j], a3 = block.a[3][j],
                 a4 = block.a[4][j], a5 = block.a[5][j], a6 = block.a[6][j], a7 = block.a[7][j],
@@ -189,15 +250,27 @@ namespace {
                 n4 = b3 * g1 + b4 * g4 + b5 * g7, n5 = b3 * g2 + b4 * g5 + b5 * g8,
                 n6 = b6 * g0 + b7 * g3 + b8 * g6, n7 = b6 * g1 + b7 * g4 + b8 * g7,
                 n8 = b6 * g2 + b7 * g5 + b8 * g8;
-    const float s0 = block.scale2[0][j], s1 = block.scale2[1][j], s2 = block.scale2[2][j];
+    const float s0 = exp_impl(2.0f * block.log_scale[0][j]),
+                s1 = exp_impl(2.0f * block.log_scale[1][j]),
+                s2 = exp_impl(2.0f * block.log_scale[2][j]);
     const float d00 = n0 * ar0 + n3 * ar3 + n6 * ar6, d01 = n0 * ar1 + n3 * ar4 + n6 * ar7,
                 d02 = n0 * ar2 + n3 * ar5 + n6 * ar8, d10 = n1 * ar0 + n4 * ar3 + n7 * ar6,
                 d11 = n1 * ar1 + n4 * ar4 + n7 * ar7, d12 = n1 * ar2 + n4 * ar5 + n7 * ar8,
                 d20 = n2 * ar0 + n5 * ar3 + n8 * ar6, d21 = n2 * ar1 + n5 * ar4 + n8 * ar7,
                 d22 = n2 * ar2 + n5 * ar5 + n8 * ar8;
-    block.scale2[0][j] = d00 * d00 * s0 + d01 * d01 * s1 + d02 * d02 * s2;
-    block.scale2[1][j] = d10 * d10 * s0 + d11 * d11 * s1 + d12 * d12 * s2;
-    block.scale2[2][j] = d20 * d20 * s0 + d21 * d21 * s1 + d22 * d22 * s2;
+    constexpr float kMinScale2 = std::numeric_limits<float>::min();
+    const float t0 = d00 * d00 * s0 + d01 * d01 * s1 + d02 * d02 * s2;
+    const float t1 = d10 * d10 * s0 + d11 * d11 * s1 + d12 * d12 * s2;
+    const float t2 = d20 * d20 * s0 + d21 * d21 * s1 + d22 * d22 * s2;
+    block.log_scale[0][j] = 0.5f * log_impl(std::max(t0, kMinScale2));
+    block.log_scale[1][j] = 0.5f * log_impl(std::max(t1, kMinScale2));
+    block.log_scale[2][j] = 0.5f * log_impl(std::max(t2, kMinScale2));
+    if (with_normal) {  // R(q), the polar rotation
+      const float nx = block.normal[0][j], ny = block.normal[1][j], nz = block.normal[2][j];
+      block.normal[0][j] = b0 * nx + b1 * ny + b2 * nz;
+      block.normal[1][j] = b3 * nx + b4 * ny + b5 * nz;
+      block.normal[2][j] = b6 * nx + b7 * ny + b8 * nz;
+    }
     // quat <- q (x) quat (the Gaussian's own, as stored).
     block.quat[0][j] = qw * gw - qx * gx - qy * gy - qz * gz;
     block.quat[1][j] = qw * gx + qx * gw + qy * gz - qz * gy;
@@ -210,8 +283,8 @@ SPLATRIG_AVX2 void newton_steps_avx2(LbsBlock& block, int n, int steps) {
   newton_steps_impl(block, n, steps);
 }
 
-SPLATRIG_AVX2 void pose_block_avx2(LbsBlock& block, int n) {
-  pose_block_impl(block, n);
+SPLATRIG_AVX2 void pose_block_avx2(LbsBlock& block, int n, bool with_normal) {
+  pose_block_impl(block, n, with_normal);
 }
 
 }  // namespace
@@ -223,11 +296,19 @@ void polar_newton_steps(LbsBlock& block, int n, int steps) {
     newton_steps_impl(block, n, steps);
 }
 
-void lbs_pose_block(LbsBlock& block, int n) {
+void lbs_pose_block(LbsBlock& block, int n, bool with_normal) {
   if (splatrig::detail::simd_avx2())
-    pose_block_avx2(block, n);
+    pose_block_avx2(block, n, with_normal);
   else
-    pose_block_impl(block, n);
+    pose_block_impl(block, n, with_normal);
+}
+
+float exp_lanes(float x) {
+  return exp_impl(x);
+}
+
+float log_lanes(float y) {
+  return log_impl(y);
 }
 
 }  // namespace splatrig::rig::detail

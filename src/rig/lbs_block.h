@@ -26,21 +26,31 @@ using Lanes = std::array<std::array<float, kLbsBlock>, N>;  // [quantity][Gaussi
 struct LbsBlock {
   Lanes<9> a;
   Lanes<3> t;
-  // In: the first guess at A's polar rotation (unit wxyz); polar_newton_steps refines it.
+  // In: the first guess at A's polar rotation (wxyz, any length above 0); polar_newton_steps
+  // normalises it, then refines it.
   Lanes<4> q;
   // polar_newton_steps: 1 where q has settled to float precision on a well-posed problem. Where
   // 0 the caller replaces q with polar_quat's (w >= 0 either way after lbs_pose_block's caller).
   std::array<int, kLbsBlock> settled;
-  Lanes<3> pos;     // in/out
-  Lanes<4> quat;    // in/out, wxyz
-  Lanes<3> scale2;  // in: exp(2 log_scale); out: the squared scales along the new axes
+  Lanes<3> pos;        // in/out
+  Lanes<4> quat;       // in/out, wxyz
+  Lanes<3> log_scale;  // in/out: log scales, out along the new axes
+  Lanes<3> normal;     // in/out where lbs_pose_block's with_normal, else unused
 };
 
-// `steps` Newton steps on Gaussians [0, n) of the block, then the settled flags.
+// q normalised, `steps` Newton steps on Gaussians [0, n) of the block, then the settled flags.
 void polar_newton_steps(LbsBlock& block, int n, int steps);
 
 // Gaussians [0, n) posed by their A, t and polar rotation q: pos <- A pos + t,
-// quat <- q (x) quat, and the covariance A Sigma A^T read along the new axes R(q) R(quat).
-void lbs_pose_block(LbsBlock& block, int n);
+// quat <- q (x) quat, the covariance A Sigma A^T read along the new axes R(q) R(quat), and
+// (with_normal) normal <- R(q) normal.
+void lbs_pose_block(LbsBlock& block, int n, bool with_normal);
+
+// exp and log in float for the log scales, to about 1 ulp over the range they are used on, in
+// operations the compiler vectorises (no libm call), the same bytes in every copy of a kernel:
+// exp_lanes(x) for x clamped to [-87, 88] (NaN stays NaN); log_lanes(y) for y >= FLT_MIN
+// (+inf and NaN returned as they are).
+float exp_lanes(float x);
+float log_lanes(float y);
 
 }  // namespace splatrig::rig::detail

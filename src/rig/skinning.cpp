@@ -13,8 +13,10 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -30,6 +32,7 @@ namespace splatrig::rig {
 namespace {
 
 constexpr std::size_t kMinGaussiansPerThread = 4096;
+constexpr float kMaxFloat = std::numeric_limits<float>::max();  // |w| <= it: w is finite
 
 // ---------------------------------------------------------------- per-bone constants
 
@@ -182,6 +185,7 @@ void lbs_block(const std::vector<BoneData>& bones, const SkinWeights& weights,
                const std::size_t* index, int n, GaussianCloud& cloud,
                std::array<std::array<float, 4>, kBlock>& quat) {
   detail::LbsBlock block;
+  const bool with_normal = !cloud.normal.empty();
   for (int j = 0; j < n; ++j) {
     const std::size_t i = index[j];
     const std::uint16_t* bi = weights.bone[i].data();
@@ -201,17 +205,19 @@ void lbs_block(const std::vector<BoneData>& bones, const SkinWeights& weights,
     }
     std::array<float, 16> sum;
     std::memcpy(sum.data(), acc.data(), sizeof(sum));
-    const float inv = 1.0f / std::sqrt(sum[12] * sum[12] + sum[13] * sum[13] + sum[14] * sum[14] +
-                                       sum[15] * sum[15]);
     for (int k = 0; k < 9; ++k) block.a[k][j] = sum[k];
     for (int k = 0; k < 3; ++k) block.t[k][j] = sum[9 + k];
-    for (int k = 0; k < 4; ++k) block.q[k][j] = sum[12 + k] * inv;
+    for (int k = 0; k < 4; ++k) block.q[k][j] = sum[12 + k];  // normalised by the Newton steps
     const float* p = cloud.pos.data() + i * 3;
     const float* qg = cloud.quat_wxyz.data() + i * 4;
     const float* ls = cloud.log_scale.data() + i * 3;
     for (int k = 0; k < 3; ++k) block.pos[k][j] = p[k];
     for (int k = 0; k < 4; ++k) block.quat[k][j] = qg[k];
-    for (int k = 0; k < 3; ++k) block.scale2[k][j] = std::exp(2.0f * ls[k]);
+    for (int k = 0; k < 3; ++k) block.log_scale[k][j] = ls[k];
+    if (with_normal) {
+      const float* nr = cloud.normal.data() + i * 3;
+      for (int k = 0; k < 3; ++k) block.normal[k][j] = nr[k];
+    }
   }
   detail::polar_newton_steps(block, n, kPolarSteps);
   for (int j = 0; j < n; ++j) {
@@ -229,7 +235,7 @@ void lbs_block(const std::vector<BoneData>& bones, const SkinWeights& weights,
     for (int k = 0; k < 4; ++k) block.q[k][j] = q[k];
     quat[j] = q;
   }
-  detail::lbs_pose_block(block, n);
+  detail::lbs_pose_block(block, n, with_normal);
   for (int j = 0; j < n; ++j) {
     const std::size_t i = index[j];
     float* p = cloud.pos.data() + i * 3;
@@ -237,14 +243,20 @@ void lbs_block(const std::vector<BoneData>& bones, const SkinWeights& weights,
     float* ls = cloud.log_scale.data() + i * 3;
     for (int k = 0; k < 3; ++k) p[k] = block.pos[k][j];
     for (int k = 0; k < 4; ++k) qg[k] = block.quat[k][j];
-    for (int k = 0; k < 3; ++k) ls[k] = 0.5f * std::log(std::max(block.scale2[k][j], 1e-37f));
-    if (!cloud.normal.empty())
-      rotate_normal(quat_matrix(quat[j].data()), cloud.normal.data() + i * 3);
+    for (int k = 0; k < 3; ++k) ls[k] = block.log_scale[k][j];
+    if (with_normal) {
+      float* nr = cloud.normal.data() + i * 3;
+      for (int k = 0; k < 3; ++k) nr[k] = block.normal[k][j];
+    }
   }
 }
 
+// The SH factors of a block, kept by the worker from block to block (ShQuatRotation's default
+// initialisers would otherwise clear 10 KB per block).
+using ShFactors = std::array<ShQuatRotation, kBlock>;
+
 void blended_block(const std::vector<BoneData>& bones, const SkinWeights& weights, Skinning mode,
-                   const std::size_t* index, int n, GaussianCloud& cloud) {
+                   const std::size_t* index, int n, GaussianCloud& cloud, ShFactors& rot) {
   std::array<std::array<float, 4>, kBlock> quat;
   if (mode == Skinning::kLinear) {
     lbs_block(bones, weights, index, n, cloud, quat);
@@ -258,7 +270,6 @@ void blended_block(const std::vector<BoneData>& bones, const SkinWeights& weight
     for (int j = 0; j < n; ++j) quat[j] = {dq[j][0], dq[j][1], dq[j][2], dq[j][3]};
   }
   if (cloud.sh_degree == 0) return;
-  std::array<ShQuatRotation, kBlock> rot;
   const auto count = static_cast<std::size_t>(n);
   make_sh_quat_rotations(std::span(quat).first(count), std::span(rot).first(count));
   const std::size_t stride = static_cast<std::size_t>(cloud.rest_count()) * 3;
@@ -276,6 +287,7 @@ void skin_range(const std::vector<BoneData>& bones, const SkinWeights& weights, 
                 GaussianCloud& cloud, std::size_t begin, std::size_t end) {
   auto single = [&](std::size_t g) { return weights.weight[g][1] == 0.0f; };
   std::array<std::size_t, kBlock> block;
+  ShFactors rot;
   int pending = 0;
   std::size_t i = begin;
   while (i < end) {
@@ -302,13 +314,13 @@ void skin_range(const std::vector<BoneData>& bones, const SkinWeights& weights, 
     if (!all_identity) {
       block[static_cast<std::size_t>(pending++)] = i;
       if (pending == kBlock) {
-        blended_block(bones, weights, mode, block.data(), pending, cloud);
+        blended_block(bones, weights, mode, block.data(), pending, cloud, rot);
         pending = 0;
       }
     }
     ++i;
   }
-  if (pending > 0) blended_block(bones, weights, mode, block.data(), pending, cloud);
+  if (pending > 0) blended_block(bones, weights, mode, block.data(), pending, cloud, rot);
 }
 
 }  // namespace
@@ -346,7 +358,27 @@ Status apply_skinning(GaussianCloud& cloud, const SkinWeights& weights,
   if (bone_xf.size() >= kUnbound) return usage_error("skinning: too many bones");
   if (mode != Skinning::kHard && mode != Skinning::kLinear && mode != Skinning::kDualQuaternion)
     return usage_error("skinning: unknown mode");
-  for (std::size_t i = 0; i < weights.size(); ++i) {
+  // A branch-free pass over the rows (on the worker threads) finds whether any bound row is bad;
+  // only then the loop that names the first one.
+  const auto bone_count = static_cast<std::uint16_t>(bone_xf.size());
+  std::atomic<int> bad_rows{0};
+  splatrig::detail::parallel_for(
+      weights.size(), thread_count, kMinGaussiansPerThread,
+      [&](std::size_t begin, std::size_t end) {
+        int any = 0;
+        for (std::size_t i = begin; i < end; ++i) {
+          const std::array<std::uint16_t, kMaxBonesPerGaussian>& b = weights.bone[i];
+          const std::array<float, kMaxBonesPerGaussian>& w = weights.weight[i];
+          int bad = 0;
+          for (int s = 0; s < kMaxBonesPerGaussian; ++s)
+            bad |= static_cast<int>(b[s] >= bone_count) |
+                   static_cast<int>(!(std::fabs(w[s]) <= kMaxFloat));
+          any |= bad & static_cast<int>(b[0] != kUnbound);
+        }
+        if (any != 0) bad_rows.store(1, std::memory_order_relaxed);
+      });
+  const int any_bad = bad_rows.load();
+  for (std::size_t i = 0; any_bad != 0 && i < weights.size(); ++i) {
     if (weights.bone[i][0] == kUnbound) continue;
     for (int s = 0; s < kMaxBonesPerGaussian; ++s) {
       if (weights.bone[i][s] >= bone_xf.size())
