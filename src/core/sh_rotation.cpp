@@ -126,48 +126,139 @@ constexpr int kBand1Offset = 0;
 constexpr int kBand2Offset = 3 * 3;
 constexpr int kBand3Offset = kBand2Offset + 5 * 3;
 
-// The batch path treats each coefficient's (r, g, b) as a 4-lane vector, loading 4 floats at
-// stride 3 (the 4th lane is the next coefficient's red, computed and thrown away), so the
-// compiler emits one packed multiply-add per matrix entry instead of three scalar ones.
-// Matrix entries are pre-broadcast to 4 lanes once per batch. All of a block's loads happen
-// before its stores, so it works in place; nothing outside the band's floats is read or written
-// (the last coefficient is loaded and stored as 3 floats).
-using Lanes = float[4];
+// Coefficients in lanes: G Gaussians at once, W = 4 G float lanes per coefficient (a GCC /
+// Clang vector). Lanes 4 g .. 4 g + 3 hold Gaussian g's (r, g, b) and a 4th lane that is
+// computed and thrown away (loaded as 4 floats at stride 3, the next coefficient's red). G = 1 is
+// the one-Gaussian form; G = 2 fills AVX2's 8 lanes (two SSE operations each in the baseline
+// build). Each lane's arithmetic is the same whatever G, so the bytes are too. 8-lane vectors are
+// only passed by reference (no ABI concerns).
+template <int W>
+struct VecOf;
+template <>
+struct VecOf<4> {
+  typedef float type __attribute__((vector_size(16)));
+};
+template <>
+struct VecOf<8> {
+  typedef float type __attribute__((vector_size(32)));
+};
+template <int W>
+using VecW = typename VecOf<W>::type;
 
-template <int M>
-inline void rotate_band_lanes(const Lanes* d4, float* c) {
-  Lanes x[M];
-  for (int j = 0; j < M - 1; ++j) std::memcpy(x[j], c + 3 * j, sizeof(Lanes));
-  std::memcpy(x[M - 1], c + 3 * (M - 1), 3 * sizeof(float));
-  x[M - 1][3] = 0.0f;
-  Lanes acc[M] = {};
-  for (int i = 0; i < M; ++i)
-    for (int j = 0; j < M; ++j)
-      for (int l = 0; l < 4; ++l) acc[i][l] += d4[i * M + j][l] * x[j][l];
-  // Ascending overlapping stores: row i's 4th lane is overwritten by row i + 1.
-  for (int i = 0; i < M - 1; ++i) std::memcpy(c + 3 * i, acc[i], sizeof(Lanes));
-  std::memcpy(c + 3 * (M - 1), acc[M - 1], 3 * sizeof(float));
+// Loads and stores of n coefficients of Gaussians c[0, W / 4): all loads happen before any
+// store, so a rotation works in place, and nothing outside a Gaussian's own floats is written
+// (the last coefficient is loaded and stored as 3 floats; ascending overlapping stores, so
+// coefficient j's 4th lane is overwritten by coefficient j + 1).
+//
+// One Gaussian's coefficient j as 4 lanes: 4 floats (kLast: 3 and a zero, for the last one).
+template <bool kLast>
+[[gnu::always_inline]] inline VecW<4> load4(const float* c, int j) {
+  VecW<4> v = {0.0f, 0.0f, 0.0f, 0.0f};
+  std::memcpy(&v, c + 3 * j, (kLast ? 3 : 4) * sizeof(float));
+  return v;
 }
 
-template <std::size_t kCount>
-void broadcast(const std::array<float, kCount>& d, Lanes* out) {
+template <bool kLast>
+[[gnu::always_inline]] inline void store4(const VecW<4>& v, int j, float* c) {
+  std::memcpy(c + 3 * j, &v, (kLast ? 3 : 4) * sizeof(float));
+}
+
+// The 8-lane vectors are put together from (and split into) two 4-lane halves in registers:
+// two 16-byte stores and one 32-byte load of the same stack slot stall the load.
+template <int W, bool kLast>
+[[gnu::always_inline]] inline void load_lane(float* const* c, int j, VecW<W>& x) {
+  if constexpr (W == 4) {
+    x = load4<kLast>(c[0], j);
+  } else {
+    const VecW<4> lo = load4<kLast>(c[0], j), hi = load4<kLast>(c[1], j);
+    x = __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7);
+  }
+}
+
+template <int W, bool kLast>
+[[gnu::always_inline]] inline void store_lane(const VecW<W>& x, int j, float* const* c) {
+  if constexpr (W == 4) {
+    store4<kLast>(x, j, c[0]);
+  } else {
+    store4<kLast>(__builtin_shufflevector(x, x, 0, 1, 2, 3), j, c[0]);
+    store4<kLast>(__builtin_shufflevector(x, x, 4, 5, 6, 7), j, c[1]);
+  }
+}
+
+template <int W>
+[[gnu::always_inline]] inline void load_lanes(float* const* c, int n, VecW<W>* x) {
+  for (int j = 0; j < n - 1; ++j) load_lane<W, false>(c, j, x[j]);
+  load_lane<W, true>(c, n - 1, x[n - 1]);
+}
+
+template <int W>
+[[gnu::always_inline]] inline void store_lanes(const VecW<W>* x, int n, float* const* c) {
+  for (int j = 0; j < n - 1; ++j) store_lane<W, false>(x[j], j, c);
+  store_lane<W, true>(x[n - 1], n - 1, c);
+}
+
+// The batch path: each band's matrix entries broadcast to W lanes once per batch, one packed
+// multiply-add per entry instead of three scalar ones.
+template <int M, int W>
+[[gnu::always_inline]] inline void rotate_band_lanes(const VecW<W>* d, float* const* c) {
+  VecW<W> x[M];
+  load_lanes<W>(c, M, x);
+  VecW<W> acc[M] = {};
+  for (int i = 0; i < M; ++i)
+    for (int j = 0; j < M; ++j) acc[i] += d[i * M + j] * x[j];
+  store_lanes<W>(acc, M, c);
+}
+
+template <std::size_t kCount, int W>
+[[gnu::always_inline]] inline void broadcast(const std::array<float, kCount>& d, VecW<W>* out) {
   for (std::size_t k = 0; k < kCount; ++k)
-    for (float& v : out[k]) v = d[k];
+    for (int l = 0; l < W; ++l) out[k][l] = d[k];
+}
+
+// Gaussians [0, count), two at a time (and the last one alone when count is odd).
+template <int kDegree, int W>
+[[gnu::always_inline]] inline void rotate_batch_impl(const ShRotation& rot, float* sh_rest,
+                                                     std::size_t count) {
+  constexpr std::size_t stride = static_cast<std::size_t>(sh_rest_count(kDegree)) * 3;
+  VecW<W> d1[9], d2[25], d3[49];
+  broadcast<9, W>(rot.band1, d1);
+  if constexpr (kDegree >= 2) broadcast<25, W>(rot.band2, d2);
+  if constexpr (kDegree >= 3) broadcast<49, W>(rot.band3, d3);
+  constexpr std::size_t kGaussians = W / 4;
+  std::size_t g = 0;
+  for (; g + kGaussians <= count; g += kGaussians) {
+    // Band b of Gaussians g .. g + kGaussians - 1.
+    const auto band = [&](int offset, float** c) {
+      for (std::size_t k = 0; k < kGaussians; ++k) c[k] = sh_rest + (g + k) * stride + offset;
+    };
+    float* c[kGaussians];
+    band(kBand1Offset, c);
+    rotate_band_lanes<3, W>(d1, c);
+    if constexpr (kDegree >= 2) {
+      band(kBand2Offset, c);
+      rotate_band_lanes<5, W>(d2, c);
+    }
+    if constexpr (kDegree >= 3) {
+      band(kBand3Offset, c);
+      rotate_band_lanes<7, W>(d3, c);
+    }
+  }
+  if constexpr (W > 4) {
+    if (g < count) rotate_batch_impl<kDegree, 4>(rot, sh_rest + g * stride, count - g);
+  }
+}
+
+template <int kDegree>
+SPLATRIG_AVX2 void rotate_batch_avx2(const ShRotation& rot, float* sh_rest, std::size_t count) {
+  rotate_batch_impl<kDegree, 8>(rot, sh_rest, count);
 }
 
 template <int kDegree>
 void rotate_batch(const ShRotation& rot, float* sh_rest, std::size_t count) {
-  constexpr std::size_t stride = static_cast<std::size_t>(sh_rest_count(kDegree)) * 3;
-  alignas(16) Lanes d1[9], d2[25], d3[49];
-  broadcast(rot.band1, d1);
-  if constexpr (kDegree >= 2) broadcast(rot.band2, d2);
-  if constexpr (kDegree >= 3) broadcast(rot.band3, d3);
-  for (std::size_t g = 0; g < count; ++g) {
-    float* c = sh_rest + g * stride;
-    rotate_band_lanes<3>(d1, c + kBand1Offset);
-    if constexpr (kDegree >= 2) rotate_band_lanes<5>(d2, c + kBand2Offset);
-    if constexpr (kDegree >= 3) rotate_band_lanes<7>(d3, c + kBand3Offset);
-  }
+  if (detail::simd_avx2())
+    rotate_batch_avx2<kDegree>(rot, sh_rest, count);
+  else
+    rotate_batch_impl<kDegree, 4>(rot, sh_rest, count);
 }
 
 // ---------------------------------------------------------------- quaternion path
@@ -184,24 +275,6 @@ void angle_multiples(float c, float s, std::array<float, 3>& cm, std::array<floa
   cm[2] = cm[1] * c - sm[1] * s;
   sm[2] = sm[1] * c + cm[1] * s;
 }
-
-// The quaternion path works on G Gaussians at once, W = 4 G float lanes per coefficient (a GCC /
-// Clang vector): lanes 4 g .. 4 g + 3 hold Gaussian g's (r, g, b) and a 4th lane that is
-// computed and thrown away, as in the batch path. G = 1 is the one-Gaussian form; G = 2 fills
-// AVX2's 8 lanes (two SSE operations each in the baseline build). Each lane's arithmetic is the
-// same whatever G, so the bytes are too. Vectors are only passed by reference (no ABI concerns).
-template <int W>
-struct VecOf;
-template <>
-struct VecOf<4> {
-  typedef float type __attribute__((vector_size(16)));
-};
-template <>
-struct VecOf<8> {
-  typedef float type __attribute__((vector_size(32)));
-};
-template <int W>
-using VecW = typename VecOf<W>::type;
 
 // A rotation's cos and sin of m * angle per lane: [m - 1].
 template <int W>
@@ -303,32 +376,17 @@ template <int L, int W>
   rotate_z<L, W>(r.cos_alpha, r.sin_alpha, x);
 }
 
-// Gaussians sh_rest[0, G) (distinct blocks), each by its lanes of r: all loads before any
-// store, so each works in place, and nothing outside a Gaussian's own floats is written.
+// Gaussians sh_rest[0, W / 4) (distinct blocks), each by its lanes of r, in place.
 template <int kDegree, int W>
 [[gnu::always_inline]] inline void rotate_quat(const ZyzLanes<W>& r, bool about_z,
                                                float* const* sh_rest) {
   constexpr int n = sh_rest_count(kDegree);
-  constexpr int kGaussians = W / 4;
   VecW<W> x[n];
-  for (int g = 0; g < kGaussians; ++g) {
-    const float* c = sh_rest[g];
-    for (int j = 0; j < n - 1; ++j)
-      std::memcpy(reinterpret_cast<float*>(&x[j]) + 4 * g, c + 3 * j, 4 * sizeof(float));
-    std::memcpy(reinterpret_cast<float*>(&x[n - 1]) + 4 * g, c + 3 * (n - 1), 3 * sizeof(float));
-    x[n - 1][4 * g + 3] = 0.0f;
-  }
+  load_lanes<W>(sh_rest, n, x);
   rotate_band_zyz<1, W>(r, about_z, x);
   if constexpr (kDegree >= 2) rotate_band_zyz<2, W>(r, about_z, x + 3);
   if constexpr (kDegree >= 3) rotate_band_zyz<3, W>(r, about_z, x + 8);
-  // Ascending overlapping stores: coefficient j's 4th lane is overwritten by coefficient j + 1.
-  for (int g = 0; g < kGaussians; ++g) {
-    float* c = sh_rest[g];
-    for (int j = 0; j < n - 1; ++j)
-      std::memcpy(c + 3 * j, reinterpret_cast<const float*>(&x[j]) + 4 * g, 4 * sizeof(float));
-    std::memcpy(c + 3 * (n - 1), reinterpret_cast<const float*>(&x[n - 1]) + 4 * g,
-                3 * sizeof(float));
-  }
+  store_lanes<W>(x, n, sh_rest);
 }
 
 template <int W>

@@ -195,6 +195,35 @@ TEST(ShRotation, BatchMatchesThePlainPerGaussianPath) {
 
 // Largest |got - D_l(R) c| over all coefficients, with D_l from sh_band_rotation in double and R
 // the rotation of q (normalised in double).
+// The batch path has a baseline and an AVX2 copy (two Gaussians per 8-lane vector, the odd one
+// alone): the same bytes, nothing written past the batch.
+TEST(ShRotation, BatchGivesTheSameBytesInBothCopies) {
+  std::mt19937 rng(22);
+  const ShRotation rot = make_sh_rotation(random_rotation(rng));
+  std::uniform_real_distribution<float> coeff(-1.0f, 1.0f);
+  const bool cpu_avx2 = detail::simd_avx2();
+  for (int degree = 1; degree <= kMaxShDegree; ++degree) {
+    const std::size_t stride = static_cast<std::size_t>(sh_rest_count(degree)) * 3;
+    for (const std::size_t count : {std::size_t{1}, std::size_t{2}, std::size_t{131}}) {
+      std::vector<float> rest(count * stride);
+      for (float& v : rest) v = coeff(rng);
+      rest.resize(rest.size() + 4, 7.0f);  // guard floats after the batch
+      std::vector<std::vector<float>> out;
+      for (const bool avx2 : {false, true}) {
+        detail::set_simd_avx2(avx2);
+        out.push_back(rest);
+        rotate_sh_rest_batch(rot, degree, out.back().data(), count);
+      }
+      detail::set_simd_avx2(cpu_avx2);
+      EXPECT_EQ(0, std::memcmp(out[0].data(), out[1].data(), rest.size() * sizeof(float)))
+          << "degree " << degree << " count " << count;
+      EXPECT_NE(out[0], rest);
+      for (std::size_t k = count * stride; k < rest.size(); ++k) EXPECT_EQ(out[1][k], 7.0f);
+    }
+  }
+  if (!cpu_avx2) std::printf("[ note ] this CPU has no AVX2: only the baseline copy was checked\n");
+}
+
 double quat_path_error(const std::array<float, 4>& q, int degree, const std::vector<float>& rest) {
   std::vector<float> got = rest;
   rotate_sh_rest_quat(q, degree, got.data());
