@@ -9,6 +9,7 @@
 #include <mutex>
 
 #include "splatrig/core/parallel_for.h"
+#include "splatrig/core/simd_dispatch.h"
 
 namespace splatrig::rig::detail {
 
@@ -19,6 +20,22 @@ constexpr float kFlatWeight = 256.0f;       // histogram weight of a perfectly r
 constexpr std::uint32_t kRoundWeight = 77;  // a Gaussian without a normal: 0.3 of that
 constexpr int kMinPerBin = 3;               // fewer Gaussians: the bin is empty
 constexpr float kPeakShare = 0.3f;          // the first peak must reach this share of the highest
+
+[[gnu::always_inline]] inline void segment_distances_impl(const BoneSegmentLanes& lanes,
+                                                          const float* p, float* __restrict d2_m2) {
+  const std::size_t n = lanes.ax.size();
+  const float x = p[0], y = p[1], z = p[2];
+  const float *ax = lanes.ax.data(), *ay = lanes.ay.data(), *az = lanes.az.data();
+  const float *dx = lanes.dx.data(), *dy = lanes.dy.data(), *dz = lanes.dz.data();
+  const float* inv_dd = lanes.inv_dd.data();
+  for (std::size_t k = 0; k < n; ++k)
+    d2_m2[k] = segment_distance2(x, y, z, ax[k], ay[k], az[k], dx[k], dy[k], dz[k], inv_dd[k]);
+}
+
+SPLATRIG_AVX2 void segment_distances_avx2(const BoneSegmentLanes& lanes, const float* p,
+                                          float* __restrict d2_m2) {
+  segment_distances_impl(lanes, p, d2_m2);
+}
 
 inline float dot3(const std::array<float, 3>& a, const float* b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -102,6 +119,14 @@ void median3x3(std::vector<float>& r, int stations) {
 }
 
 }  // namespace
+
+void segment_distances_squared(const BoneSegmentLanes& lanes, const float* p,
+                               float* __restrict d2_m2) {
+  if (splatrig::detail::simd_avx2())
+    segment_distances_avx2(lanes, p, d2_m2);
+  else
+    segment_distances_impl(lanes, p, d2_m2);
+}
 
 void PartModel::update_radius_range() {
   radius_range.assign(radius.size(), {std::numeric_limits<float>::infinity(),

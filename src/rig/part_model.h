@@ -105,17 +105,10 @@ inline float segment_distance_squared(const BoneFrame& f, const float* p) {
                            f.u[1] * f.length, f.u[2] * f.length, f.inv_dd);
 }
 
-// segment_distance_squared to every bone of `lanes` at once: d2_m2[k], k < lanes.ax.size().
-inline void segment_distances_squared(const BoneSegmentLanes& lanes, const float* p,
-                                      float* __restrict d2_m2) {
-  const std::size_t n = lanes.ax.size();
-  const float x = p[0], y = p[1], z = p[2];
-  const float *ax = lanes.ax.data(), *ay = lanes.ay.data(), *az = lanes.az.data();
-  const float *dx = lanes.dx.data(), *dy = lanes.dy.data(), *dz = lanes.dz.data();
-  const float* inv_dd = lanes.inv_dd.data();
-  for (std::size_t k = 0; k < n; ++k)
-    d2_m2[k] = segment_distance2(x, y, z, ax[k], ay[k], az[k], dx[k], dy[k], dz[k], inv_dd[k]);
-}
+// segment_distance_squared to every bone of `lanes` at once: d2_m2[k], k < lanes.ax.size();
+// vectorised across bones (8 lanes where the CPU has AVX2, the same bytes: simd_dispatch.h).
+void segment_distances_squared(const BoneSegmentLanes& lanes, const float* p,
+                               float* __restrict d2_m2);
 
 // A Gaussian whose outward normal (normal_orientation.h) points at a bone this much or more
 // (normal . radial <= -0.5) lies on a surface facing that part from outside.
