@@ -2,7 +2,8 @@
 // once, one array per quantity (so that the compiler vectorises across Gaussians), and the
 // rotation factor of a 3x3 matrix's polar decomposition (the rotation R maximising tr(R^T A),
 // the GT avatars' definition of LBS's rotation): exact in double for one matrix, by Newton's
-// method in float for a block.
+// method in float for a block. The block kernels run in an AVX2 copy where the CPU has it
+// (simd_dispatch.h: the same bytes).
 #pragma once
 
 #include <Eigen/Core>

@@ -4,11 +4,13 @@
 //
 // Blended Gaussians go in blocks: LBS gathers each block into arrays (lbs_block.h) where the
 // polar rotations (Newton steps from the blend of the bones' quaternions) and the poses are
-// computed across the block in float, four Gaussians per instruction; DQS blends and poses one
-// Gaussian at a time. Blended SH rotation per Gaussian: building the Wigner matrices
-// (make_sh_rotation) costs microseconds, far too much per Gaussian, so each blended Gaussian's
-// SH is rotated straight from its own rotation quaternion (make_sh_quat_rotations, a z-y-z
-// factorisation with fixed sparse band matrices, no matrix per Gaussian; see sh_rotation.h).
+// computed across the block in float, four Gaussians per instruction (eight where the CPU has
+// AVX2, the same bytes: simd_dispatch.h), the scales' exp and log and the normals included; DQS
+// blends and poses one Gaussian at a time. Blended SH rotation per Gaussian: building the Wigner
+// matrices (make_sh_rotation) costs microseconds, far too much per Gaussian, so each blended
+// Gaussian's SH is rotated straight from its own rotation quaternion (make_sh_quat_rotations +
+// rotate_sh_rest_each, a z-y-z factorisation with fixed sparse band matrices, no matrix per
+// Gaussian, two Gaussians per 8-lane vector; see sh_rotation.h).
 #include "splatrig/rig/skinning.h"
 
 #include <Eigen/Dense>

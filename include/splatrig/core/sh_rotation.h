@@ -51,7 +51,8 @@ void rotate_sh_rest(const ShRotation& rot, int degree, float* sh_rest);
 // than rotate_sh_rest per Gaussian), after a setup of a few hundred floats per call, so call
 // it for many Gaussians at once. Agrees with rotate_sh_rest to float rounding (bit for bit
 // unless the compiler contracts multiply-adds to FMA); every Gaussian takes the same path, so
-// results never depend on how a cloud is split into batches.
+// results never depend on how a cloud is split into batches. Where the CPU has AVX2, two
+// Gaussians share an 8-lane vector (simd_dispatch.h: the same bytes).
 void rotate_sh_rest_batch(const ShRotation& rot, int degree, float* sh_rest, std::size_t count);
 
 // The per-Gaussian path for Gaussians that each have their own rotation (smooth skinning), where
