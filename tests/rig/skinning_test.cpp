@@ -577,8 +577,8 @@ TEST(Skinning, ByteIdenticalForEveryThreadCount) {
   }
 }
 
-// The LBS block kernels and the SH rotation have a baseline and an AVX2 copy (simd_dispatch.h):
-// the same bytes whichever runs.
+// The LBS block kernels and the SH rotations (per Gaussian, and the rigid path's batch) have a
+// baseline and an AVX2 copy (simd_dispatch.h): the same bytes whichever runs.
 TEST(Skinning, ByteIdenticalInTheBaselineAndTheAvx2Copies) {
   const bool cpu_avx2 = splatrig::detail::simd_avx2();
   if (!cpu_avx2) GTEST_SKIP() << "this CPU has no AVX2 (or SPLATRIG_SIMD=baseline): one copy only";
@@ -587,7 +587,7 @@ TEST(Skinning, ByteIdenticalInTheBaselineAndTheAvx2Copies) {
   const std::vector<RigidTransform> xf = random_bones(rng);
   SkinWeights w = random_weights(rest.size(), rng);
   unbind_every(w, 29);
-  for (Skinning m : {Skinning::kLinear, Skinning::kDualQuaternion}) {
+  for (Skinning m : {Skinning::kHard, Skinning::kLinear, Skinning::kDualQuaternion}) {
     GaussianCloud base = rest, wide = rest;
     splatrig::detail::set_simd_avx2(false);
     ASSERT_TRUE(apply_skinning(base, w, xf, m, 2));
