@@ -37,8 +37,11 @@ constexpr float kWellPosedF = 0.2f;
 // expf / logf (S. Moshier), evaluated in a fixed order.
 constexpr float kLn2Hi = 0.693359375f, kLn2Lo = -2.12194440e-4f;
 
-[[gnu::always_inline]] inline float exp_impl(float x) {
-  x = std::min(std::max(x, -87.0f), 88.0f);
+[[gnu::always_inline]] inline float exp_impl(float x_in) {
+  // NaN is kept aside (and returned) so that k below is always a small integer (casting a NaN
+  // to int is undefined).
+  const bool nan = !(x_in == x_in);
+  const float x = std::min(std::max(nan ? 0.0f : x_in, -87.0f), 88.0f);
   // k = round(x / ln 2) by the 1.5 * 2^23 trick (|x / ln 2| < 2^22), r = x - k ln 2.
   constexpr float kRound = 12582912.0f;
   const float k = (x * 1.44269504f + kRound) - kRound;
@@ -54,7 +57,7 @@ constexpr float kLn2Hi = 0.693359375f, kLn2Lo = -2.12194440e-4f;
   const float y = p * z + r + 1.0f;
   // 2^k, k in [-126, 127]: the exponent bits.
   const auto bits = static_cast<std::uint32_t>(static_cast<std::int32_t>(k) + 127) << 23;
-  return y * std::bit_cast<float>(bits);
+  return nan ? x_in : y * std::bit_cast<float>(bits);
 }
 
 [[gnu::always_inline]] inline float log_impl(float y) {
