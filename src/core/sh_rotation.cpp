@@ -427,11 +427,6 @@ SPLATRIG_AVX2 void rotate_quat_two_avx2(const ShQuatRotation& a, const ShQuatRot
   rotate_quat_two_impl(a, b, degree, sh_rest);
 }
 
-void rotate_quat_two(const ShQuatRotation& a, const ShQuatRotation& b, int degree,
-                     float* const* sh_rest) {
-  rotate_quat_two_impl(a, b, degree, sh_rest);
-}
-
 }  // namespace
 
 Eigen::MatrixXd sh_band_rotation(const Eigen::Matrix3d& rotation, int band) {
@@ -630,7 +625,7 @@ void rotate_sh_rest_each(std::span<const ShQuatRotation> rot, int degree,
       if (avx2)
         rotate_quat_two_avx2(rot[j], rot[j + 1], degree, sh_rest.data() + j);
       else
-        rotate_quat_two(rot[j], rot[j + 1], degree, sh_rest.data() + j);
+        rotate_quat_two_impl(rot[j], rot[j + 1], degree, sh_rest.data() + j);
       j += 2;
       continue;
     }
